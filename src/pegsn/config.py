@@ -182,10 +182,11 @@ class PlanningConfig(_Section):
     method: Literal["none", "sequential", "simultaneous"] = "sequential"
     step_s: float = Field(0.5, gt=0, description="h [s]: the planned trajectories' sample and decision step")
     horizon_s: float = Field(30.0, gt=0, description="length of the planned trajectories [s] (replanned every scan)")
-    lookahead_steps: int = Field(8, ge=1, description="L: the search's lookahead, in steps of step_s")
+    lookahead_steps: int = Field(8, ge=1, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
     margin: float = Field(0.5, ge=0, description="the planner keeps pursuers.safe_distance + margin [m]")
-    branching: int = Field(3, ge=1, description="alternatives the search keeps per step to backtrack to")
-    budget: int = Field(200, ge=0, description="search expansions per pursuer and plan before the widest gap")
+    budget: int = Field(10000, ge=1, description="lattice nodes each search expands before it flies its deepest safe prefix")
+    weight: float = Field(1.5, ge=1, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
+    cell_m: float = Field(2.0, gt=0, description="the lattice search keeps one node per step, velocity and position cell [m]")
 
 
 class FollowingConfig(_Section):

@@ -16,6 +16,7 @@ from pegsn.control import (
     time_to_capture_matrix,
 )
 from pegsn.config import ControlConfig
+from pegsn.control.min_time import axis_time_scalar
 from pegsn.errors import PegsnError
 
 ERRATA_STATE = (1.37, -2.30)  # (e, v) with U = 1, errata section 1
@@ -262,3 +263,11 @@ def test_capture_error_propagates_delayed_estimate():
     assert not np.allclose(stale, fresh)  # ignoring the delay is wrong
     e, v = capture_error(pursuers[0], evaders_now[0], t_now, t_now)
     assert fresh[0, 0] == time_to_capture(e, v, 0.5)
+
+
+def test_compiled_axis_time_equals_the_vectorised_corrected_13_off_the_curve():
+    rng = np.random.default_rng(7)
+    e, v, u = rng.uniform(-20, 20, 500), rng.uniform(-6, 6, 500), rng.uniform(0.1, 2.0, 500)
+    compiled = np.array([axis_time_scalar(*x) for x in zip(e, v, u)])
+    np.testing.assert_allclose(compiled, axis_time(e, v, u), rtol=1e-12, atol=1e-12)
+    assert axis_time_scalar(0.0, 0.0, 0.5) == 0.0

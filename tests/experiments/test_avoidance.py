@@ -18,5 +18,5 @@ def test_head_on_swap_collides_without_layers_and_not_with_both():
     assert all(row["collisions"] == 0 and row["min_separation"] >= 1.0 for row in rows["both"])
     table = summarise(rows)
     assert table["none"]["penalty_median"] == 0.0
-    assert 0.0 <= table["both"]["penalty_median"] <= 0.15
+    assert -0.10 <= table["both"]["penalty_median"] <= 0.10  # the planned capture may even come earlier
     assert set(MODES) == {"none", "follower", "planner", "both"}

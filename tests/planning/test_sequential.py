@@ -107,19 +107,24 @@ def test_obligations_end_where_until_says():
     np.testing.assert_array_equal(binding(np.array([2, 5]), 2, 1, 3), [[True, False, False], [True, True, True]])
 
 
-def test_backtracking_finds_safe_plans_where_the_greedy_search_does_not():
-    """The ring of 20 at rest: the one-step greedy search (no budget) leaves pairs closer than the
-    clearance in most seeds; backtracking over the same input set keeps it in every one."""
-    greedy, full = (SequentialPlanner(dataclasses.replace(SEARCH, budget=b)) for b in (0, 200))
-    unsafe = {"greedy": 0, "full": 0}
-    for seed in range(6):
+def test_ring_of_20_from_rest_is_planned_clear_at_a_small_cost_in_time():
+    """The crowded ring: every pair keeps the clearance in the plan from rest, at most 10% later than
+    the unconstrained (colliding) plans; with one expansion per search it is not kept."""
+    unsafe, penalty = {"one": 0, "full": 0}, []
+    for seed in range(4):
         scene = ring(20, 25.0, np.random.default_rng(seed))
-        for name, planner in (("greedy", greedy), ("full", full)):
-            planner._track_id = None
-            tr = planner.plan(0.0, scene.start, tracks_at(scene.goal), np.arange(20)).trajectory[:, :, :2]
+        targets = np.hstack([scene.goal, np.zeros((20, 2))])
+        free = SEARCH.tail(scene.start, targets, 0)
+        for name, budget in (("one", 1), ("full", SEARCH.budget)):
+            planned = SequentialPlanner(dataclasses.replace(SEARCH, budget=budget)).plan(
+                0.0, scene.start, tracks_at(scene.goal), np.arange(20)).trajectory
+            tr = planned[:, :, :2]
             gap = min(segment_separation(tr[i], tr[j]) for i in range(20) for j in range(i + 1, 20))
             unsafe[name] += gap < SEARCH.clearance - 1e-9
-    assert unsafe == {"greedy": unsafe["greedy"], "full": 0} and unsafe["greedy"] >= 4
+        penalty.append(max(capture_time(planned[i], scene.goal[i]) for i in range(20))
+                       / max(capture_time(free[i], scene.goal[i]) for i in range(20)) - 1)
+    assert unsafe == {"one": 4, "full": 0}
+    assert max(penalty) <= 0.10
 
 
 def test_shifted_plans_read_on_in_time_and_start_at_the_pursuer():

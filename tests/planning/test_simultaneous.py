@@ -1,4 +1,4 @@
-"""The simultaneous planner: joint search over 2-3 pursuers, refused beyond MAX_PURSUERS."""
+"""The simultaneous planner: joint search over 2-3 pursuers, refused beyond MAX_JOINT."""
 
 import itertools
 
@@ -9,7 +9,7 @@ from pegsn import config as configuration
 from pegsn.errors import PegsnError
 from pegsn.planning import SimultaneousPlanner, make_planner
 from pegsn.planning.sequential import segment_separation
-from pegsn.planning.simultaneous import MAX_PURSUERS
+from pegsn.planning.lattice import MAX_JOINT
 from pegsn.tracking.base import Track
 
 CONFIG = configuration.load(overrides=["planning.method=simultaneous"])
@@ -30,20 +30,8 @@ def test_three_way_crossing_keeps_the_clearance_pairwise():
         assert segment_separation(refs.trajectory[a, :, :2], refs.trajectory[b, :, :2]) >= 1.5 - 1e-9
 
 
-def test_joint_gap_is_the_pairwise_minimum_over_every_combination():
-    rng = np.random.default_rng(4)
-    options = rng.uniform(0, 6, (3, 5, 4, 4))
-    frozen = rng.uniform(0, 6, (2, 4, 2))
-    gap = SimultaneousPlanner(make_planner(CONFIG).search)._joint_gap(options, frozen)
-    for combo in itertools.product(range(5), repeat=3):
-        paths = [options[n, c, :, :2] for n, c in enumerate(combo)]
-        brute = min([segment_separation(paths[a], paths[b]) for a, b in itertools.combinations(range(3), 2)]
-                    + [segment_separation(p, f) for p in paths for f in frozen])
-        assert gap[combo] == pytest.approx(brute)
-
-
 def test_more_pursuers_than_the_joint_search_can_take_is_refused():
-    n = MAX_PURSUERS + 1
+    n = MAX_JOINT + 1
     pursuers = np.column_stack([np.arange(n) * 10.0, np.zeros((n, 3))])
     with pytest.raises(PegsnError, match="planning.method"):
         make_planner(CONFIG).plan(0.0, pursuers, at_rest(pursuers[:, :2] + 5), np.arange(n))

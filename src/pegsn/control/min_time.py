@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import functools
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -177,3 +178,16 @@ def time_to_capture_matrix(
     pursuers, evaders = np.asarray(pursuers, dtype=float), np.asarray(evaders, dtype=float)
     e, v = capture_error(pursuers[:, None, :], evaders[None, :, :], np.asarray(t_evaders)[None, :], t_now)
     return time_to_capture(e, v, u_max)
+
+
+@numba.njit(cache=True)
+def axis_time_scalar(e: float, v: float, u_max: float) -> float:
+    """Corrected (13) on one axis, compiled for numba kernels (the planner's lattice search heuristic).
+
+    The cancellation-free form of :func:`axis_time`, ``U T = sqrt(2|s| + 4 v^2) - |v|`` where
+    ``sigma v < 0`` and ``sqrt(2|s|) + |v|`` elsewhere, without the band around the switching curve
+    (it only absorbs rounding there)."""
+    s = 2.0 * u_max * e + v * abs(v)
+    if (s > 0) != (v > 0):
+        return (np.sqrt(2.0 * abs(s) + 4.0 * v * v) - abs(v)) / u_max
+    return (np.sqrt(2.0 * abs(s)) + abs(v)) / u_max

@@ -48,7 +48,8 @@ from pegsn.control import capture_error, make_controller, time_to_capture
 from pegsn.control.discrete import discrete_min_time
 from pegsn.geometry import pairs_within
 from pegsn.planning.base import References, sample_trajectory
-from pegsn.planning.sequential import discrete_rollout, rollout
+from pegsn.planning.lattice import discrete_rollout
+from pegsn.planning.sequential import rollout
 
 Controller = Callable[[np.ndarray, np.ndarray, float], np.ndarray]
 

@@ -1,0 +1,310 @@
+r"""The planner's compiled kernels: the discrete feedback rollout and the dynamic program of section VI.
+
+Section VI plans a pursuer "by dynamic programming over a discretised input set". The set here is
+``{-U, 0, U}^2`` held for one planning step ``h``. From a start ``(p_0, v_0)`` every sequence of
+such inputs reaches, at step ``k``, a velocity on ``v_0 + U h Z^2`` and a position on
+``p_0 + k h v_0 + (U h^2 / 2) Z^2``: the states form a lattice, and the dynamic program is a
+shortest-path search on it in time, weighted A*:
+
+* a node is a state at a step, its cost so far ``k h``;
+* its children are the 9 inputs held for one step, kept when their segment keeps the clearance from
+  every frozen path while it binds (and, for a joint search, from each other), or, where it starts
+  closer than the clearance (a tracking error), does not come closer still;
+* the heuristic is the closed-form minimum time (13)-(14) to the evader (propagated at constant
+  velocity, errata 4), a lower bound (held inputs cannot beat the continuous-time optimum), inflated
+  by ``weight``;
+* a node whose discrete minimum-time feedback (errata 6) keeps the clearance to the end is a goal,
+  at its exact cost: its step time plus the feedback's time to rest;
+* the closed set keeps one node per step, exact velocity and position cell of ``cell`` metres: the
+  lattice itself is 6 cm fine, and without the cells the search spends its budget on plans that
+  differ by centimetres.
+
+The search is joint over ``N <= 4`` pursuers (``9^N`` joint inputs, separations within the group
+too, the cost the time to capture all ``max_i``): ``N = 1`` for the sequential planner, the group for
+the simultaneous one. At most ``budget`` nodes are expanded; when they are spent the pursuers fly the
+deepest safe prefix found, then their feedback.
+
+Shapes: ``N`` pursuers planned, ``O`` frozen paths, ``S = length`` samples every ``h`` [s].
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import types
+from numba.typed import Dict
+
+from pegsn.control.discrete import fhan_scalar
+from pegsn.control.min_time import axis_time_scalar
+
+MAX_JOINT = 4
+"""Most pursuers one search plans jointly (9^4 = 6561 joint inputs per node)."""
+
+_KEY = types.UniTuple(types.int64, 1 + 2 * MAX_JOINT)
+
+
+def closest(dx, dy, ex, ey):
+    """Smallest norm of ``d + s e`` over ``s`` in [0, 1] [m], on floats or arrays alike: the closest
+    approach over one step of two linearly moving points whose offset starts at ``d`` and changes by ``e``."""
+    square = ex * ex + ey * ey
+    s = np.minimum(np.maximum(-(dx * ex + dy * ey) / (square + (square == 0.0)), 0.0), 1.0)
+    cx, cy = dx + s * ex, dy + s * ey
+    return np.sqrt(cx * cx + cy * cy)
+
+
+_closest = numba.njit(cache=True)(closest)
+
+
+@numba.njit(cache=True)
+def _keeps(a0, a1, b0, b1, clearance):
+    """Whether the segments ``a0 -> a1`` and ``b0 -> b1``, traversed in the same step, keep the clearance
+    [m], or, starting closer than it, do not come closer still (so that a pursuer off its plan by a
+    tracking error can always plan its way out)."""
+    dx, dy = a0[0] - b0[0], a0[1] - b0[1]
+    gap = _closest(dx, dy, a1[0] - b1[0] - dx, a1[1] - b1[1] - dy)
+    return gap >= clearance or gap >= np.sqrt(dx * dx + dy * dy)
+
+
+@numba.njit(cache=True)
+def _feedback_step(state, target, k, u_max, h, out, u):
+    """One step ``h`` of the discrete minimum-time feedback from ``state`` (4,) at step ``k`` towards
+    ``target`` (4,) (its step-0 state, moving at constant velocity): writes the next state to ``out``
+    and the input to ``u`` (2,), and returns whether ``state`` was already at rest on the target."""
+    still = True
+    for d in range(2):
+        p, v = state[d], state[2 + d]
+        ev = v - target[2 + d]
+        e = p - (target[d] + k * h * target[2 + d])
+        still &= abs(e) <= 1e-9 and abs(ev) <= 1e-9
+        u[d] = fhan_scalar(e - 0.5 * h * ev, ev, u_max, h)
+        out[d] = p + v * h + 0.5 * u[d] * h * h
+        out[2 + d] = v + u[d] * h
+    return still
+
+
+@numba.njit(cache=True)
+def _discrete_rollout(state, target, u_max, h, steps):
+    """Compiled kernel of :func:`discrete_rollout`: state, target (N, 4) -> states (N, steps + 1, 4),
+    inputs (N, steps, 2)."""
+    states = np.empty((state.shape[0], steps + 1, 4))
+    inputs = np.empty((state.shape[0], steps, 2))
+    for i in range(state.shape[0]):
+        states[i, 0] = state[i]
+        for k in range(steps):
+            _feedback_step(states[i, k], target[i], k, u_max, h, states[i, k + 1], inputs[i, k])
+    return states, inputs
+
+
+def discrete_rollout(state: np.ndarray, target: np.ndarray, u_max: float, h: float,
+                     steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The discrete-time minimum-time feedback (errata 6) at the step ``h``, rolled out ``steps`` steps.
+
+    state, target : (..., 4), broadcast; the target is the evader at step 0, moving at constant velocity.
+    Returns states (..., steps + 1, 4) and inputs (..., steps, 2) [m/s^2].
+    """
+    state, target = np.broadcast_arrays(np.asarray(state, dtype=float), np.asarray(target, dtype=float))
+    lead = state.shape[:-1]
+    states, inputs = _discrete_rollout(np.array(state.reshape(-1, 4)), np.array(target.reshape(-1, 4)),
+                                       float(u_max), float(h), int(steps))
+    return states.reshape(lead + (steps + 1, 4)), inputs.reshape(lead + (steps, 2))
+
+
+@numba.njit(cache=True)
+def _heuristic(state, target, k, u_max, h):
+    """Closed-form time to capture all (13)-(14) [s] of the joint ``state`` (N, 4) at step ``k``, plus
+    a tenth of the others' times: among joint states equally late for the last capture, those where
+    the others are nearer come first (for ``N = 1`` it is the time to capture)."""
+    worst, total = 0.0, 0.0
+    for i in range(state.shape[0]):
+        own = 0.0
+        for d in range(2):
+            e = state[i, d] - (target[i, d] + k * h * target[i, 2 + d])
+            own = max(own, axis_time_scalar(e, state[i, 2 + d] - target[i, 2 + d], u_max))
+        worst, total = max(worst, own), total + own
+    return worst + 0.1 * (total - worst)
+
+
+@numba.njit(cache=True)
+def _clear(before, after, k, frozen, until, clearance):
+    """Whether the joint step ``before -> after`` (N, 4) from step ``k`` keeps the clearance (:func:`_keeps`)
+    from every binding frozen path (O, S, 2) and within the group."""
+    n = before.shape[0]
+    for i in range(n):
+        for o in range(frozen.shape[0]):
+            if k < until[o] and not _keeps(before[i], after[i], frozen[o, k], frozen[o, k + 1], clearance):
+                return False
+        for j in range(i + 1, n):
+            if not _keeps(before[i], after[i], before[j], after[j], clearance):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _tail(state, target, k, frozen, until, clearance, u_max, h, length):
+    """The joint feedback from ``state`` (N, 4) at step ``k`` to the end: its states (length - k, N, 4),
+    whether it keeps the clearance, and its time to rest [s] from step 0 (the horizon's end plus the
+    closed form where it does not reach rest)."""
+    n = state.shape[0]
+    states = np.empty((length - k, n, 4))
+    states[0] = state
+    rest = np.full(n, -1)
+    clear = True
+    u = np.empty(2)
+    for step in range(k, length - 1):
+        now, nxt = states[step - k], states[step - k + 1]
+        for i in range(n):
+            if _feedback_step(now[i], target[i], step, u_max, h, nxt[i], u) and rest[i] < 0:
+                rest[i] = step
+        if clear and not _clear(now, nxt, step, frozen, until, clearance):
+            clear = False
+    cost = 0.0
+    for i in range(n):
+        cost = max(cost, rest[i] * h if rest[i] >= 0 else
+                   (length - 1) * h + _heuristic(states[-1, i : i + 1], target[i : i + 1], length - 1, u_max, h))
+    return states, clear, cost
+
+
+@numba.njit(cache=True)
+def _before(f, k, index, a):
+    """Heap order: lower f first, then deeper, then older."""
+    return f[a] < f[index] or (f[a] == f[index] and (k[a] > k[index] or (k[a] == k[index] and a < index)))
+
+
+@numba.njit(cache=True)
+def _push(heap, size, node, f, k):
+    heap[size] = node
+    child = size
+    while child > 0:
+        parent = (child - 1) // 2
+        if not _before(f, k, heap[parent], heap[child]):
+            break
+        heap[parent], heap[child] = heap[child], heap[parent]
+        child = parent
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _pop(heap, size, f, k):
+    top = heap[0]
+    size -= 1
+    heap[0] = heap[size]
+    parent = 0
+    while True:
+        best, left = parent, 2 * parent + 1
+        for child in (left, left + 1):
+            if child < size and _before(f, k, heap[best], heap[child]):
+                best = child
+        if best == parent:
+            return top, size
+        heap[parent], heap[best] = heap[best], heap[parent]
+        parent = best
+
+
+@numba.njit(cache=True)
+def _key(state, start, k, u_max, h, cell):
+    """The closed-set address of the joint ``state`` (N, 4) at step ``k``: its exact lattice velocity and
+    its position's ``cell`` [m] (both relative to the drift from ``start``)."""
+    key = np.zeros(1 + 2 * MAX_JOINT, dtype=np.int64)
+    key[0] = k
+    dv = u_max * h
+    for i in range(state.shape[0]):
+        for d in range(2):
+            place = np.int64(np.round((state[i, d] - start[i, d] - k * h * start[i, 2 + d]) / cell))
+            step = np.int64(np.round((state[i, 2 + d] - start[i, 2 + d]) / dv))
+            key[1 + 2 * i] = key[1 + 2 * i] * 2_000_003 + place
+            key[2 + 2 * i] = key[2 + 2 * i] * 2_003 + step
+    return (key[0], key[1], key[2], key[3], key[4], key[5], key[6], key[7], key[8])
+
+
+@numba.njit(cache=True)
+def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell):
+    """Compiled kernel of :func:`search`: returns paths (N, length, 4) and whether they keep the clearance."""
+    n = start.shape[0]
+    fan = 9**n
+    states = np.empty((1024, n, 4))
+    f = np.empty(1024)
+    k = np.empty(1024, dtype=np.int64)
+    parent = np.empty(1024, dtype=np.int64)
+    goal = np.zeros(1024, dtype=np.bool_)
+    heap = np.empty(1024, dtype=np.int64)
+    seen = Dict.empty(key_type=_KEY, value_type=types.int64)
+    states[0], k[0], parent[0], f[0] = start, 0, -1, weight * _heuristic(start, target, 0, u_max, h)
+    count, size = 1, _push(heap, 0, 0, f, k)
+    seen[_key(start, start, 0, u_max, h, cell)] = 0
+    deepest, expanded, best = 0, 0, -1
+    child = np.empty((n, 4))
+    while size > 0 and expanded < budget:
+        node, size = _pop(heap, size, f, k)
+        if goal[node]:
+            best = node
+            break
+        if k[node] > k[deepest] or (k[node] == k[deepest] and f[node] < f[deepest]):
+            deepest = node
+        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length)
+        if count + fan + 1 > len(f):  # grow every node array, and the heap, to fit this expansion
+            more = 2 * (count + fan + 1) - len(f)
+            states = np.concatenate((states, np.empty((more, n, 4))))
+            f = np.concatenate((f, np.empty(more)))
+            k = np.concatenate((k, np.empty(more, dtype=np.int64)))
+            parent = np.concatenate((parent, np.empty(more, dtype=np.int64)))
+            goal = np.concatenate((goal, np.zeros(more, dtype=np.bool_)))
+            heap = np.concatenate((heap, np.empty(more, dtype=np.int64)))
+        if clear:  # a goal at its exact cost, popped when nothing cheaper is left
+            states[count], k[count], parent[count], f[count], goal[count] = states[node], k[node], node, cost, True
+            if best < 0 or cost < f[best]:
+                best = count
+            size = _push(heap, size, count, f, k)
+            count += 1
+            continue
+        expanded += 1
+        if k[node] >= length - 1:
+            continue
+        for joint in range(fan):
+            code = joint
+            for i in range(n):
+                ux, uy = (code % 3 - 1) * u_max, (code // 3 % 3 - 1) * u_max
+                code //= 9
+                for d, u in ((0, ux), (1, uy)):
+                    p, v = states[node, i, d], states[node, i, 2 + d]
+                    child[i, d], child[i, 2 + d] = p + v * h + 0.5 * u * h * h, v + u * h
+            if not _clear(states[node], child, k[node], frozen, until, clearance):
+                continue
+            key = _key(child, start, k[node] + 1, u_max, h, cell)
+            if key in seen:
+                continue
+            seen[key] = count
+            states[count], k[count], parent[count] = child, k[node] + 1, node
+            f[count] = (k[node] + 1) * h + weight * _heuristic(child, target, k[node] + 1, u_max, h)
+            size = _push(heap, size, count, f, k)
+            count += 1
+    found = best >= 0  # the goal popped, else the cheapest pushed before the budget ran out
+    node = parent[best] if found else deepest
+    paths = np.empty((n, length, 4))
+    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length)
+    for step in range(k[node], length):
+        paths[:, step] = tail[step - k[node]]
+    back = node
+    while back >= 0:
+        paths[:, k[back]] = states[back]
+        back = parent[back]
+    return paths, found
+
+
+def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray, until: np.ndarray | None, *,
+           clearance: float, u_max: float, h: float, length: int, budget: int, weight: float,
+           cell: float) -> tuple[np.ndarray, bool]:
+    """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) that keeps ``clearance`` [m]
+    from every ``frozen`` (O, length, 2) path while it binds (segments before ``until`` (O,), None: all)
+    and within the group, over the input lattice (see the module docstring).
+
+    ``weight`` >= 1 inflates the heuristic (the plan costs at most ``weight`` times the optimum, and the
+    search dives instead of widening over the many near-optimal plans); ``cell`` [m] sizes the closed
+    set's position cells. Returns paths (N, length, 4) sampled every ``h`` [s], and whether they keep the
+    clearance (False: ``budget`` expansions were spent; the deepest safe prefix, then the feedback)."""
+    start = np.ascontiguousarray(start, dtype=float).reshape(-1, 4)
+    if len(start) > MAX_JOINT:
+        raise ValueError(f"search: at most {MAX_JOINT} pursuers jointly, got {len(start)}")
+    frozen = np.ascontiguousarray(frozen, dtype=float).reshape(-1, length, 2)
+    until = np.full(len(frozen), length, dtype=np.int64) if until is None else np.asarray(until, dtype=np.int64)
+    return _astar(start, np.ascontiguousarray(target, dtype=float).reshape(-1, 4), frozen, until,
+                  float(clearance), float(u_max), float(h), int(length), int(budget), float(weight), float(cell))
