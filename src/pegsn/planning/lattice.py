@@ -19,9 +19,11 @@ shortest-path search on it in time, weighted A*:
   lattice itself is 6 cm fine, and without the cells the search spends its budget on plans that
   differ by centimetres.
 
-The search is joint over ``N <= 4`` pursuers (``9^N`` joint inputs, separations within the group
-too, the cost the time to capture all ``max_i``): ``N = 1`` for the sequential planner, the group for
-the simultaneous one. At most ``budget`` nodes are expanded; when they are spent the pursuers fly the
+The search is joint over ``N <= 4`` pursuers (separations within the group too, the cost the time to
+capture all ``max_i``): ``N = 1`` for the sequential planner, the group for the simultaneous one. A
+joint search offers each pursuer its feedback input as a tenth option (``10^N`` joint inputs), so
+that a pursuer can fly its feedback while another gives way, as the sequential plans do; its
+velocities then leave the lattice, and the closed set rounds them to its cells. At most ``budget`` nodes are expanded; when they are spent the pursuers fly the
 deepest safe prefix found, then their feedback.
 
 Shapes: ``N`` pursuers planned, ``O`` frozen paths, ``S = length`` samples every ``h`` [s].
@@ -38,7 +40,7 @@ from pegsn.control.discrete import fhan_scalar
 from pegsn.control.min_time import axis_time_scalar
 
 MAX_JOINT = 4
-"""Most pursuers one search plans jointly (9^4 = 6561 joint inputs per node)."""
+"""Most pursuers one search plans jointly (10^4 joint inputs per node)."""
 
 _KEY = types.UniTuple(types.int64, 1 + 2 * MAX_JOINT)
 
@@ -202,8 +204,8 @@ def _pop(heap, size, f, k):
 
 @numba.njit(cache=True)
 def _key(state, start, k, u_max, h, cell):
-    """The closed-set address of the joint ``state`` (N, 4) at step ``k``: its exact lattice velocity and
-    its position's ``cell`` [m] (both relative to the drift from ``start``)."""
+    """The closed-set address of the joint ``state`` (N, 4) at step ``k``: its lattice velocity (exact
+    while it is on the lattice) and its position's ``cell`` [m], both relative to the drift from ``start``."""
     key = np.zeros(1 + 2 * MAX_JOINT, dtype=np.int64)
     key[0] = k
     dv = u_max * h
@@ -220,7 +222,9 @@ def _key(state, start, k, u_max, h, cell):
 def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell):
     """Compiled kernel of :func:`search`: returns paths (N, length, 4) and whether they keep the clearance."""
     n = start.shape[0]
-    fan = 9**n
+    options = 9 if n == 1 else 10  # a joint search may also keep a pursuer on its feedback
+    fan = options**n
+    held = np.empty(2)
     states = np.empty((1024, n, 4))
     f = np.empty(1024)
     k = np.empty(1024, dtype=np.int64)
@@ -262,9 +266,12 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
         for joint in range(fan):
             code = joint
             for i in range(n):
-                ux, uy = (code % 3 - 1) * u_max, (code // 3 % 3 - 1) * u_max
-                code //= 9
-                for d, u in ((0, ux), (1, uy)):
+                option = code % options
+                code //= options
+                if option == 9:
+                    _feedback_step(states[node, i], target[i], k[node], u_max, h, child[i], held)
+                    continue
+                for d, u in ((0, (option % 3 - 1) * u_max), (1, (option // 3 - 1) * u_max)):
                     p, v = states[node, i, d], states[node, i, 2 + d]
                     child[i, d], child[i, 2 + d] = p + v * h + 0.5 * u * h * h, v + u * h
             if not _clear(states[node], child, k[node], frozen, until, clearance):
