@@ -62,10 +62,20 @@ def test_head_on_swap_keeps_the_clearance_at_a_small_cost_in_time():
 def test_order_is_unassigned_first_then_largest_time_to_capture():
     pursuers = np.array([[0.0, 0, 0, 0], [50, 50, 0, 0], [10, 10, 0, 0], [90, 0, 0, 0]])
     tracks = tracks_at([[12.0, 10], [0.0, 90]])
-    refs = assigned_targets(0.0, pursuers, tracks, np.array([1, -1, 0, -1]))
+    refs = assigned_targets(0.0, pursuers, tracks, np.array([1, -1, 0, -1]), None, 0.5)
     order = priority(pursuers, refs, 0.5)
     assert set(order[:2]) == {1, 3}
     np.testing.assert_array_equal(order[2:], [0, 2])
+
+
+def test_unassigned_pursuers_come_to_rest_where_they_can_stop_or_at_their_idle_point():
+    pursuers = np.array([[0.0, 0, 2, -1], [10, 10, 1, 0], [20, 0, 0, 0]])
+    refs = assigned_targets(0.0, pursuers, tracks_at([[5.0, 5]]), np.array([-1, -1, 0]),
+                            np.array([[np.nan, np.nan], [30.0, 30], [np.nan, np.nan]]), 0.5)
+    np.testing.assert_allclose(refs.target[0], [4.0, -1.0, 0, 0])  # p + v |v| / (2 U)
+    np.testing.assert_allclose(refs.target[1], [30.0, 30, 0, 0])
+    np.testing.assert_allclose(refs.target[2], [5.0, 5, 0, 0])
+    np.testing.assert_array_equal(refs.track_id, [-1, -1, 10])
 
 
 def test_same_input_same_plan_and_configured_construction():

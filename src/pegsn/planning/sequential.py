@@ -137,7 +137,7 @@ class Search:
     def brake(self, state: np.ndarray) -> np.ndarray:
         """Braking from ``state`` (..., 4) along its path to rest, then holding, over one lookahead: (..., L + 1, 4)
         (the feedback towards its own stopping point ``p + v |v| / (2U)`` per axis)."""
-        stop = state[..., :2] + state[..., 2:] * np.abs(state[..., 2:]) / (2 * self.u_max)
+        stop = stopping_point(state, self.u_max)
         rest = np.concatenate([stop, np.zeros_like(stop)], axis=-1)
         return discrete_rollout(state, rest, self.u_max, self.h, self.lookahead)[0]
 
@@ -149,9 +149,18 @@ class Search:
               until: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) on the input lattice
         (:func:`pegsn.planning.lattice.search`) that keeps the clearance from ``frozen`` (O, length, 4)
-        while it binds and within the group: paths (N, length, 4) and whether it was found."""
-        return lattice.search(start, target, frozen[:, :, :2], until, clearance=self.clearance, u_max=self.u_max,
-                              h=self.h, length=self.length, budget=self.budget, weight=self.weight, cell=self.cell)
+        while it binds and within the group: paths (N, length, 4) and whether it was found.
+
+        Where no plan keeps the clearance (a pursuer at speed that a change of plans above it has
+        boxed in), one that keeps ``tolerance`` less is searched for, then ``2 tolerance`` less
+        (epsilon itself with the defaults), before the budget's fallback."""
+        for clearance in self.clearance - self.tolerance * np.arange(3 if self.tolerance > 0 else 1):
+            paths, found = lattice.search(start, target, frozen[:, :, :2], until, clearance=clearance,
+                                          u_max=self.u_max, h=self.h, length=self.length, budget=self.budget,
+                                          weight=self.weight, cell=self.cell)
+            if found:
+                break
+        return paths, found
 
     def plan_one(self, path: np.ndarray, target: np.ndarray, frozen: np.ndarray,
                  until: np.ndarray | None = None) -> np.ndarray:
@@ -165,13 +174,24 @@ class Search:
         return path
 
 
+def stopping_point(state: np.ndarray, u_max: float) -> np.ndarray:
+    """Where ``state`` (..., 4) comes to rest braking at full thrust on each axis: ``p + v |v| / (2U)``, (..., 2)."""
+    return state[..., :2] + state[..., 2:] * np.abs(state[..., 2:]) / (2 * u_max)
+
+
 def assigned_targets(t: float, pursuers: np.ndarray, tracks: list[Track], assignment: np.ndarray,
-                     idle: np.ndarray | None = None) -> References:
-    """The plain references (each pursuer its assigned track, the others at rest where it is or at its
-    ``idle`` point) with every target propagated to ``t`` (errata 4)."""
+                     idle: np.ndarray | None, u_max: float) -> References:
+    """The plain references (each pursuer its assigned track, the others at their ``idle`` point or at
+    rest where they can stop, :func:`stopping_point`) with every target propagated to ``t`` (errata 4).
+
+    An unassigned pursuer at speed is not sent back to where it is now: that plan would turn it round
+    and sweep the way ahead twice, a new plan every scan, for those ranked below to avoid."""
     plain = NoPlanner().plan(t, pursuers, tracks, assignment, idle)
     age = (t - plain.t0)[:, None]
     target = np.hstack([plain.target[:, :2] + age * plain.target[:, 2:], plain.target[:, 2:]])
+    waiting = np.zeros(len(pursuers), dtype=bool) if idle is None else ~np.isnan(idle).any(axis=1)
+    stop = (plain.track_id < 0) & ~waiting
+    target[stop, :2] = stopping_point(pursuers[stop], u_max)
     return References(target=target, t0=np.full(len(pursuers), float(t)), track_id=plain.track_id)
 
 
@@ -232,7 +252,7 @@ class SequentialPlanner:
         previous plan if it is still clear (:func:`shifted_plans`), so that those ranked below, who
         planned around it, stay clear too."""
         pursuers = np.asarray(pursuers, dtype=float).reshape(-1, 4)
-        references = assigned_targets(t, pursuers, tracks, assignment, idle)
+        references = assigned_targets(t, pursuers, tracks, assignment, idle, self.search.u_max)
         paths = self.search.tail(pursuers, references.target, 0)
         order = priority(pursuers, references, self.search.u_max)
         kept = np.zeros(len(order), dtype=bool)

@@ -49,7 +49,7 @@ class SimultaneousPlanner:
         """Joint references for the assigned pursuers (the arguments of :meth:`Planner.plan`)."""
         search = self.search
         pursuers = np.asarray(pursuers, dtype=float).reshape(-1, 4)
-        references = assigned_targets(t, pursuers, tracks, assignment, idle)
+        references = assigned_targets(t, pursuers, tracks, assignment, idle, search.u_max)
         group = np.flatnonzero(references.track_id >= 0)
         if len(group) > MAX_JOINT:
             raise PegsnError(f"planning.method: 'simultaneous' is exponential in the pursuers and plans at most "
