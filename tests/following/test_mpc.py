@@ -168,6 +168,27 @@ def test_a_plan_that_keeps_the_clearance_is_not_pushed_off_and_one_that_breaks_i
     assert np.max(np.abs(inputs(W, 1.5, 2.0, handover_s=30) - inputs(blind, 1.5, 2.0, handover_s=30))) > 0.05
 
 
+def test_an_idle_pursuer_the_planner_planned_is_kept_out_of_the_field_like_a_planned_one():
+    """The sequential planner plans unassigned pursuers too (to rest where they can stop) and the others
+    around them, so a pursuer passing an idle one 2 m aside keeps its plan (the inputs of gain 0), where
+    the plain field (infinite clearance) pushes it off."""
+    times = 0.1 * np.arange(200)
+    state = np.array([[0.0, 0.0, 2.0, 0.0], [4.0, 2.0, 0.0, 0.0]])
+    traj = np.stack([np.column_stack([2.0 * times, np.zeros(200), np.full(200, 2.0), np.zeros(200)]),
+                     np.tile(state[1], (200, 1))])
+    refs = References(target=np.array([traj[0, -1], state[1]]), t0=np.zeros(2), track_id=np.array([0, -1]),
+                      trajectory=traj, trajectory_t=times)
+
+    def inputs(weights, clearance):
+        follower = MPCFollower(weights, bang_bang, sensing_radius=20, handover_s=0.0, handover_clearance=3.0,
+                               control_dt=0.1, threat_clearance=clearance)
+        return follower.solve(0.0, state, refs)[0]
+
+    blind = dataclasses.replace(W, gain=0.0)
+    np.testing.assert_array_equal(inputs(W, 1.5)[0], inputs(blind, 1.5)[0])
+    assert np.max(np.abs(inputs(W, np.inf)[0] - inputs(blind, np.inf)[0])) > 0.05
+
+
 def test_sample_trajectory_is_exact_on_uniform_motion_and_extrapolates():
     times = np.array([2.0, 2.5, 3.0])
     traj = np.array([[[0.0, 0, 1, 2], [0.5, 1, 1, 2], [1.0, 2, 1, 2]]])

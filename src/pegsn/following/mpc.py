@@ -245,7 +245,8 @@ def neighbours(position: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndar
 def threats(position: np.ndarray, planned: np.ndarray, ptr: np.ndarray, idx: np.ndarray,
             clearance: float) -> tuple[np.ndarray, np.ndarray]:
     """The neighbours (CSR ``ptr``, ``idx``) kept in each pursuer's potential field. Between two pursuers
-    that both fly the planner's trajectories (``planned`` (P,) bool), only a pair closer than
+    that the planner planned (``planned`` (P,) bool: with plans, every pursuer not handing over to the
+    capture feedback, idle ones included, as the planner plans them too), only a pair closer than
     ``clearance`` [m] (the planner's epsilon + margin) at ``position`` (P, 2): their plans already keep
     that clearance from each other (section VI), so the potential of (21) acts only where tracking has
     broken it, instead of pushing a pursuer off a safe plan. Every other pair seen stays.
@@ -282,8 +283,8 @@ class MPCFollower:
         """``controller``: the capture feedback at the control step ``control_dt`` [s] (the hand-over);
         ``planning_controller``: the same law for the MPC step (the reference rollout), default it;
         ``obstacles``: (M, 3) static circles (x, y, radius) [m], in the potential field where seen;
-        ``threat_clearance`` [m]: two pursuers flying their plans (and not handing over) have each other
-        in their potential fields only this close (:func:`threats`); infinite: always, when seen."""
+        ``threat_clearance`` [m]: two planned pursuers (not handing over) have each other in their
+        potential fields only this close (:func:`threats`); infinite: always, when seen."""
         self.weights = weights
         self.controller = controller
         self.planning_controller = planning_controller or controller
@@ -337,7 +338,7 @@ class MPCFollower:
         ref = np.ascontiguousarray(ref_states[:, 1:, :2])
         ptr, idx = neighbours(state[:, :2], self.sensing_radius)
         if references.trajectory is not None:
-            planned = (references.track_id >= 0) & ~self.near_capture(t, state, references)
+            planned = ~self.near_capture(t, state, references)  # idle pursuers are planned too
             ptr, idx = threats(state[:, :2], planned, ptr, idx, self.threat_clearance)
         obstacle_ptr, obstacle_idx = seen(state[:, :2], self.obstacles, self.sensing_radius)
         u, costs = solve_batch(state[:, :2].copy(), state[:, 2:].copy(), ref,
