@@ -2,8 +2,8 @@ r"""The simultaneous planner of section VI: joint dynamic programming over all a
 
 The reference against which the sequential planner is measured. It runs the same search
 (:func:`pegsn.planning.lattice.search`: the same input lattice, clearance, heuristic and budget)
-once over the joint state of all assigned pursuers, ``10^N`` joint inputs per node, and exactly
-(its heuristic not inflated), minimising the time to capture all, ``max_i``: a pursuer with time to spare can give way to the critical one
+once over the joint state of all assigned pursuers, ``10^N`` joint inputs per node, with its
+heuristic not inflated, minimising the time to capture all, ``max_i``: a pursuer with time to spare can give way to the critical one
 whatever the order. Its cost grows as ``O(10^N)`` per node, the paper's reason for the sequential
 one: it is for 2-3 pursuers, and refuses more than :data:`~pegsn.planning.lattice.MAX_JOINT`.
 
@@ -40,8 +40,8 @@ class SimultaneousPlanner:
 
     @classmethod
     def from_config(cls, config) -> SimultaneousPlanner:
-        """The scenario's search, solved exactly (``weight = 1``): it is the reference the sequential
-        planner's inflated searches are measured against."""
+        """The scenario's search with its heuristic not inflated (``weight = 1``): it is the reference the
+        sequential planner's inflated searches are measured against."""
         return cls(dataclasses.replace(search_from_config(config), weight=1.0))
 
     def plan(self, t: float, pursuers: np.ndarray, tracks: list[Track], assignment: np.ndarray,
