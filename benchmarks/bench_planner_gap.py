@@ -69,15 +69,15 @@ def main() -> None:
                 separation[method].append(min(segment_separation(tr[a, :, :2], tr[b, :, :2])
                                               for a in range(len(tr)) for b in range(a + 1, len(tr))))
             search = SequentialPlanner.from_config(config).search
-            free = search.tail(scene.start, np.hstack([scene.goal, np.zeros_like(scene.goal)]), 0)[:, : search.horizon + 1]
+            targets = np.hstack([scene.goal, np.zeros_like(scene.goal)])
+            free = search.tail(scene.start, targets, 0)[:, : search.horizon + 1]
             times["unconstrained"] = plan_times(free, scene.goal, config.planning.step_s,
                                                 config.pursuers.capture_radius, config.pursuers.capture_speed)
             for versus, metric in gaps:
                 gaps[versus, metric].append(times["sequential"][metric] / times[versus][metric] - 1)
         out[name] = {"pursuers": len(scene.start), "seeds": args.seeds,
-                     "gap_vs_simultaneous": {metric: gap_stats(gaps["simultaneous", metric]) for metric in ("rest", "capture")},
-                     "gap_vs_unconstrained": {metric: gap_stats(gaps["unconstrained", metric])
-                                              for metric in ("rest", "capture")},
+                     **{f"gap_vs_{versus}": {metric: gap_stats(gaps[versus, metric]) for metric in ("rest", "capture")}
+                        for versus in ("simultaneous", "unconstrained")},
                      "min_separation": {m: float(np.min(v)) for m, v in separation.items()},
                      "wall_s_per_plan": {m: v / args.seeds for m, v in wall.items()}}
     print(json.dumps(out, indent=2))

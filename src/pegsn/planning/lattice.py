@@ -23,8 +23,9 @@ The search is joint over ``N <= 4`` pursuers (separations within the group too, 
 capture all ``max_i``): ``N = 1`` for the sequential planner, the group for the simultaneous one. A
 joint search offers each pursuer its feedback input as a tenth option (``10^N`` joint inputs), so
 that a pursuer can fly its feedback while another gives way, as the sequential plans do; its
-velocities then leave the lattice, and the closed set rounds them to its cells. At most ``budget`` nodes are expanded; when they are spent the pursuers fly the
-deepest safe prefix found, then their feedback.
+velocities then leave the lattice, and the closed set rounds them to its cells. At most ``budget``
+nodes are expanded; when they are spent the pursuers fly the deepest safe prefix found, then their
+feedback.
 
 Shapes: ``N`` pursuers planned, ``O`` frozen paths, ``S = length`` samples every ``h`` [s].
 """
@@ -142,10 +143,11 @@ def _clear(before, after, k, frozen, until, clearance):
 
 
 @numba.njit(cache=True)
-def _tail(state, target, k, frozen, until, clearance, u_max, h, length):
+def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole):
     """The joint feedback from ``state`` (N, 4) at step ``k`` to the end: its states (length - k, N, 4),
     whether it keeps the clearance, and its time to rest [s] from step 0 (the horizon's end plus the
-    closed form where it does not reach rest)."""
+    closed form where it does not reach rest). Unless ``whole``, it stops at the first step that breaks
+    the clearance (the goal test needs no more; the states past it and the cost are then left unset)."""
     n = state.shape[0]
     states = np.empty((length - k, n, 4))
     states[0] = state
@@ -159,6 +161,8 @@ def _tail(state, target, k, frozen, until, clearance, u_max, h, length):
                 rest[i] = step
         if clear and not _clear(now, nxt, step, frozen, until, clearance):
             clear = False
+            if not whole:
+                return states, clear, np.inf
     cost = 0.0
     for i in range(n):
         cost = max(cost, rest[i] * h if rest[i] >= 0 else
@@ -244,7 +248,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
             break
         if k[node] > k[deepest] or (k[node] == k[deepest] and f[node] < f[deepest]):
             deepest = node
-        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length)
+        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False)
         if count + fan + 1 > len(f):  # grow every node array, and the heap, to fit this expansion
             more = 2 * (count + fan + 1) - len(f)
             states = np.concatenate((states, np.empty((more, n, 4))))
@@ -287,7 +291,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     found = best >= 0  # the goal popped, else the cheapest pushed before the budget ran out
     node = parent[best] if found else deepest
     paths = np.empty((n, length, 4))
-    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length)
+    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True)
     for step in range(k[node], length):
         paths[:, step] = tail[step - k[node]]
     back = node

@@ -162,17 +162,6 @@ class Search:
                 break
         return paths, found
 
-    def plan_one(self, path: np.ndarray, target: np.ndarray, frozen: np.ndarray,
-                 until: np.ndarray | None = None) -> np.ndarray:
-        """The fastest capture of ``target`` (4,) from ``path[0]`` that keeps the clearance from every
-        ``frozen`` (O, length, 4) trajectory while it binds (``until``, :func:`binding`): (length, 4).
-
-        path : (length, 4) the unconstrained trajectory ``tail(path[0], target, 0)``, kept where it
-        keeps the clearance, else overwritten by the lattice search (:meth:`joint`)."""
-        if first_conflict(path[:, :2], frozen[:, :, :2], self.clearance, until) is not None:
-            path[:] = self.joint(path[None, 0], target[None], frozen, until)[0][0]
-        return path
-
 
 def stopping_point(state: np.ndarray, u_max: float) -> np.ndarray:
     """Where ``state`` (..., 4) comes to rest braking at full thrust on each axis: ``p + v |v| / (2U)``, (..., 2)."""
@@ -267,11 +256,13 @@ class SequentialPlanner:
         for rank, i in enumerate(order):
             frozen = np.concatenate([paths[order[:rank]], brakes[order[rank + 1 :]]])
             until = np.r_[np.full(rank, search.length), np.full(len(order) - rank - 1, search.lookahead)]
-            if kept[i] and first_conflict(paths[i, :, :2], frozen[:, :, :2], search.clearance, until) is not None \
-                    and first_conflict(previous[i, :, :2], paths[order[:rank], :, :2], search.kept_clearance) is None:
+            if first_conflict(paths[i, :, :2], frozen[:, :, :2], search.clearance, until) is None:
+                continue  # its minimum-time trajectory is clear
+            above = paths[order[:rank], :, :2]
+            if kept[i] and first_conflict(previous[i, :, :2], above, search.kept_clearance) is None:
                 paths[i] = previous[i]  # those ranked below planned around it: no braking obligation
             else:
-                paths[i] = search.plan_one(paths[i], references.target[i], frozen, until)
+                paths[i] = search.joint(paths[i, None, 0], references.target[i, None], frozen, until)[0][0]
         self._order, self._track_id, self._paths = order, references.track_id.copy(), (float(t), paths.copy())
         return with_trajectories(t, references, paths, self.search)
 

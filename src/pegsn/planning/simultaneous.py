@@ -3,9 +3,10 @@ r"""The simultaneous planner of section VI: joint dynamic programming over all a
 The reference against which the sequential planner is measured. It runs the same search
 (:func:`pegsn.planning.lattice.search`: the same input lattice, clearance, heuristic and budget)
 once over the joint state of all assigned pursuers, ``10^N`` joint inputs per node, with its
-heuristic not inflated, minimising the time to capture all, ``max_i``: a pursuer with time to spare can give way to the critical one
-whatever the order. Its cost grows as ``O(10^N)`` per node, the paper's reason for the sequential
-one: it is for 2-3 pursuers, and refuses more than :data:`~pegsn.planning.lattice.MAX_JOINT`.
+heuristic not inflated, minimising the time to capture all, ``max_i``: a pursuer with time to spare
+can give way to the critical one whatever the order. Its cost grows as ``O(10^N)`` per node, the
+paper's reason for the sequential one: it is for 2-3 pursuers, and refuses more than
+:data:`~pegsn.planning.lattice.MAX_JOINT`.
 
 Unassigned pursuers (which only come to rest) are frozen, as in the sequential planner.
 """
