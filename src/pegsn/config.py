@@ -60,6 +60,8 @@ class SimConfig(_Section):
 class RegionConfig(_Section):
     width: float = Field(100.0, gt=0)
     height: float = Field(100.0, gt=0)
+    edges: Literal["open", "bounded"] = Field(
+        "open", description="open: an evader that leaves the region escapes; bounded: it bounces off the edge")
 
     @property
     def area(self) -> float:
@@ -97,10 +99,14 @@ class NetworkConfig(_Section):
 
 class EvaderConfig(_Section):
     """``linear``: eq. (22); ``straight``: constant velocity (Fig. 5); ``smart``: eq. (22) plus
-    fleeing from the nearest pursuer seen within ``sight_range``, ``reaction_delay_s`` late."""
+    fleeing from the nearest pursuer seen within ``sight_range``, ``reaction_delay_s`` late;
+    ``escape``: eq. (22) plus heading for the point of its dominance region that is safest from
+    all the pursuers it sees (:func:`pegsn.dynamics.evaders.escape_acceleration`).
+    ``speed_ratio`` (needs ``pursuers.max_speed``) sets the smart and escaping evaders' speed bound
+    to ``speed_ratio * pursuers.max_speed`` and their acceleration to ``speed_ratio * pursuers.u_max``."""
 
     count: int = Field(5, ge=0)
-    model: Literal["linear", "straight", "smart"] = "linear"
+    model: Literal["linear", "straight", "smart", "escape"] = "linear"
     speed_min: float = Field(0.2, ge=0)
     speed_max: float = Field(0.6, ge=0)
     accel_noise_std: float = Field(0.05, ge=0, description="the truth's sqrt(Q) in eq. (22)")
@@ -111,6 +117,9 @@ class EvaderConfig(_Section):
     reaction_delay_s: float = Field(1.0, ge=0, description="smart evaders react to what they saw this long ago")
     flee_accel: float = Field(0.6, ge=0, description="smart evaders' acceleration bound [m/s^2]")
     max_speed: float = Field(2.0, gt=0, description="smart evaders' speed bound [m/s]")
+    speed_ratio: float | None = Field(
+        None, gt=0, description="smart/escape evaders' speed and acceleration over the pursuers' "
+        "(pursuers.max_speed, pursuers.u_max); None: max_speed and flee_accel as given")
 
     @model_validator(mode="after")
     def _speeds(self) -> EvaderConfig:
@@ -134,6 +143,7 @@ class PursuerConfig(_Section):
     torque_max: float = Field(0.05, gt=0, description="U_theta [N m] of (5)")
     thrust_levels: int | None = Field(None, ge=2, description="quantized levels per thruster over [-U, U]")
     disturbance_max: float = Field(0.0, ge=0, description="additive acceleration, uniform per axis [m/s^2]")
+    max_speed: float | None = Field(None, gt=0, description="the pursuers' reachable speed [m/s]; None: unbounded")
 
     @model_validator(mode="after")
     def _thrust_realises_u_max(self) -> PursuerConfig:
@@ -146,6 +156,30 @@ class PursuerConfig(_Section):
     def thrust_bound(self) -> float:
         """U_x = U_y [N]: ``thrust_max``, or the least that realises ``u_max`` at every attitude (8)."""
         return self.thrust_max if self.thrust_max is not None else 2**0.5 * self.mass * self.u_max
+
+
+class SensingConfig(_Section):
+    """Who senses the evaders: the sensor network (section II.A), the pursuers' on-board sensors
+    (the probabilistic PEGs of Hespanha et al. 1999 and Vidal et al. 2002), or both. On-board
+    reports travel over the command link (``link.p_loss``, ``link.delay_s``); see
+    :mod:`pegsn.network.onboard`."""
+
+    mode: Literal["network", "onboard", "both"] = "network"
+    onboard_range: float = Field(10.0, gt=0, description="R_o [m]: each pursuer senses evaders this close")
+    onboard_p_d: float = Field(0.95, ge=0.0, le=1.0, description="on-board detection probability within R_o")
+    onboard_noise_std: float = Field(1.25, ge=0, description="on-board position noise per axis [m]")
+    onboard_false_alarm_rate: float = Field(
+        0.05, ge=0, description="mean false alarms per pursuer and scan, uniform over its disc")
+
+
+class SearchConfig(_Section):
+    """Where pursuers without an evader look when fewer evaders are known than expected
+    (:mod:`pegsn.search`): ``none`` (the surplus policy), or the greedy policies of Vidal et al. (2002)
+    on the map of undetected evaders."""
+
+    method: Literal["none", "local-max", "global-max"] = "none"
+    cell_m: float = Field(5.0, gt=0, description="the search map's cell [m]")
+    reach_s: float = Field(20.0, gt=0, description="local-max: cells a pursuer reaches from rest within this [s]")
 
 
 class TrackingConfig(_Section):
@@ -168,7 +202,8 @@ class TrackingConfig(_Section):
 
 
 class AssignmentConfig(_Section):
-    method: Literal["bottleneck", "bottleneck-min-sum", "lexicographic", "greedy", "energy"] = "bottleneck-min-sum"
+    method: Literal["bottleneck", "bottleneck-min-sum", "lexicographic", "greedy", "energy", "apollonius"] = (
+        "bottleneck-min-sum")
     hysteresis_s: float | None = Field(
         None, ge=0, description="keep the assignment unless a new one ends this much sooner; None: re-solve each scan")
     shortage: Literal["subset", "nearest"] = Field(
@@ -179,7 +214,7 @@ class AssignmentConfig(_Section):
 
 
 class PlanningConfig(_Section):
-    method: Literal["none", "sequential", "simultaneous"] = "sequential"
+    method: Literal["none", "sequential", "simultaneous", "encircle"] = "sequential"
     step_s: float = Field(0.5, gt=0, description="h [s]: the planned trajectories' sample and decision step")
     horizon_s: float = Field(30.0, gt=0, description="length of the planned trajectories [s] (replanned every scan)")
     lookahead_steps: int = Field(8, ge=1, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
@@ -235,6 +270,8 @@ class Config(_Section):
     sim: SimConfig = SimConfig()
     region: RegionConfig = RegionConfig()
     network: NetworkConfig = NetworkConfig()
+    sensing: SensingConfig = SensingConfig()
+    search: SearchConfig = SearchConfig()
     evaders: EvaderConfig = EvaderConfig()
     pursuers: PursuerConfig = PursuerConfig()
     tracking: TrackingConfig = TrackingConfig()
@@ -244,6 +281,12 @@ class Config(_Section):
     control: ControlConfig = ControlConfig()
     orbit: OrbitConfig = OrbitConfig()
     link: LinkConfig = LinkConfig()
+
+    @model_validator(mode="after")
+    def _speed_ratio_needs_pursuer_speed(self) -> Config:
+        if self.evaders.speed_ratio is not None and self.pursuers.max_speed is None:
+            raise ValueError("evaders.speed_ratio: needs pursuers.max_speed (the speed it is a ratio to)")
+        return self
 
     @property
     def r_std(self) -> float:
