@@ -222,6 +222,7 @@ class PlanningConfig(_Section):
     budget: int = Field(10000, ge=1, description="lattice nodes each search expands before it flies its deepest safe prefix")
     weight: float = Field(1.5, ge=1, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
     cell_m: float = Field(2.0, gt=0, description="the lattice search keeps one node per step, velocity and position cell [m]")
+    ring_m: float = Field(10.0, gt=0, description="encircle: the blockers' ring radius around the evader, at most [m]")
 
 
 class FollowingConfig(_Section):

@@ -10,6 +10,9 @@ reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
 * ``bottleneck-min-sum``: among the bottleneck-optimal assignments, the least total time.
 * ``lexicographic``: least last capture, then least second-to-last, ...
 * ``energy``: least total energy subject to capturing all (section V.B's alternative).
+* ``apollonius``: ``bottleneck-min-sum``, then the pursuers left over join the evaders whose
+  dominance boundary they own (:mod:`pegsn.assignment.apollonius`; the base station applies
+  :data:`HELPERS` after the assigner).
 """
 
 from collections.abc import Callable
@@ -17,6 +20,7 @@ from functools import partial
 
 import numpy as np
 
+from pegsn.assignment.apollonius import allocate_helpers
 from pegsn.assignment.base import Assigner, Assignment, bottleneck_value
 from pegsn.assignment.bottleneck import TIE_BREAKS, bottleneck, solve_bottleneck
 from pegsn.assignment.energy import capture_energy_matrix, min_energy
@@ -29,7 +33,11 @@ ASSIGNERS: dict[str, Assigner] = {
     "bottleneck-min-sum": partial(bottleneck, tie_break="min-sum"),
     "lexicographic": partial(bottleneck, tie_break="lexicographic"),
     "energy": min_energy,
+    "apollonius": partial(bottleneck, tie_break="min-sum"),
 }
+
+HELPERS = {"apollonius": allocate_helpers}
+"""Methods that give several pursuers one evader, after the one-to-one assigner: name -> helper rule."""
 
 CostMatrix = Callable[[np.ndarray, np.ndarray, np.ndarray, float, float], np.ndarray]
 COST_MATRICES: dict[str, CostMatrix] = {"time": time_to_capture_matrix, "energy": capture_energy_matrix}
@@ -42,6 +50,7 @@ __all__ = [
     "ASSIGNERS",
     "COST_MATRICES",
     "CRITERIA",
+    "HELPERS",
     "TIE_BREAKS",
     "Assigner",
     "Assignment",

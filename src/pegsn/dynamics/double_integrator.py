@@ -15,6 +15,14 @@ def step(state: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
     return np.concatenate([position + velocity * dt + 0.5 * u * dt**2, velocity + u * dt], axis=-1)
 
 
+def cap_speed(velocity: np.ndarray, max_speed: float | None) -> np.ndarray:
+    """Velocities (n, 2) scaled down to at most ``max_speed`` (None: unchanged)."""
+    if max_speed is None:
+        return velocity
+    speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
+    return velocity * np.minimum(1.0, max_speed / np.maximum(speed, 1e-12))
+
+
 def energy_rate(u: np.ndarray) -> np.ndarray:
     """Integrand of the energy budget (9): |u_x|^2 + |u_y|^2, shape (...,) for u (..., 2)."""
     return np.sum(u * u, axis=-1)
@@ -34,11 +42,15 @@ class DoubleIntegratorSwarm:
     """Pursuers on the abstract model: bounds (8) clip the input, the budget (9) cuts thrust when spent.
 
     Within a step the input is constant, so the energy used is ``|u|^2 dt`` exactly; the
-    step that would overdraw the budget is scaled down to spend exactly what is left.
+    step that would overdraw the budget is scaled down to spend exactly what is left. With a
+    ``max_speed`` [m/s] (``pursuers.max_speed``, the reachable speed fast evaders are measured
+    against) the velocity is scaled down to it after each step.
     """
 
-    def __init__(self, state: np.ndarray, *, u_max: float, energy_budget: float) -> None:
+    def __init__(self, state: np.ndarray, *, u_max: float, energy_budget: float,
+                 max_speed: float | None = None) -> None:
         self.state = np.array(state, dtype=float).reshape(-1, 4)
+        self.max_speed = max_speed
         self.u_max = float(u_max)
         self.energy_budget = float(energy_budget)
         self.energy_used = np.zeros(len(self.state))
@@ -48,4 +60,5 @@ class DoubleIntegratorSwarm:
         u = u * budget_scale(energy_rate(u) * dt, self.energy_used, self.energy_budget)[:, None]
         self.energy_used = self.energy_used + energy_rate(u) * dt
         self.state = step(self.state, u, dt)
+        self.state[:, 2:] = cap_speed(self.state[:, 2:], self.max_speed)
         return u

@@ -31,7 +31,7 @@ from pegsn.config import Config
 from pegsn.control.discrete import discrete_min_time
 from pegsn.dynamics import orbital
 from pegsn.dynamics.base import Vehicles
-from pegsn.dynamics.double_integrator import DoubleIntegratorSwarm, budget_scale
+from pegsn.dynamics.double_integrator import DoubleIntegratorSwarm, budget_scale, cap_speed
 from pegsn.errors import PegsnError
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(3)
@@ -118,13 +118,14 @@ class RigidBodySwarm:
     corrected (10)-(11) at the current attitude, quantizes each thruster to ``thrust_levels`` (if
     given), adds the attitude torque, scales the step down to what is left of the budget (6) (the
     integral is exact: inputs are held over the step), draws the disturbance ``U(-d, d)`` per axis
-    and step, and integrates. ``energy_used`` (n,) is the integral (6) [N^2 s].
+    and step, and integrates; a ``max_speed`` [m/s] scales the velocity down to it after the step.
+    ``energy_used`` (n,) is the integral (6) [N^2 s].
     """
 
     def __init__(self, state: np.ndarray, *, mass: float, inertia: float, thrust_max: float,
                  torque_max: float, energy_budget: float, thrust_levels: int | None = None,
                  disturbance_max: float = 0.0, rng: np.random.Generator | None = None,
-                 orbit_n: float = 0.0, heading: np.ndarray | float = 0.0) -> None:
+                 orbit_n: float = 0.0, heading: np.ndarray | float = 0.0, max_speed: float | None = None) -> None:
         self.state = np.array(state, dtype=float).reshape(-1, 4)
         n = len(self.state)
         self.attitude = np.column_stack([np.broadcast_to(np.asarray(heading, dtype=float), (n,)), np.zeros(n)])
@@ -138,6 +139,7 @@ class RigidBodySwarm:
             raise ValueError("RigidBodySwarm: a disturbance needs a random generator")
         self.rng = rng
         self.orbit_n = float(orbit_n)
+        self.max_speed = max_speed
         self.energy_used = np.zeros(n)
 
     @property
@@ -164,6 +166,7 @@ class RigidBodySwarm:
                        if self.disturbance_max > 0 else 0.0)
         self.state, self.attitude = step(self.state, self.attitude, u_b, torque, dt, mass=self.mass,
                                          inertia=self.inertia, disturbance=disturbance, orbit_n=self.orbit_n)
+        self.state[:, 2:] = cap_speed(self.state[:, 2:], self.max_speed)
         return world_acceleration(u_b, theta, self.mass)
 
 
@@ -179,8 +182,9 @@ def make_pursuers(config: Config, state: np.ndarray, rng: np.random.Generator) -
     if spec.model == "double-integrator":
         if n_orbit > 0:
             raise PegsnError("pursuers.model: the orbit (orbit.altitude_km) needs 'rigid-body'")
-        return DoubleIntegratorSwarm(state, u_max=spec.u_max, energy_budget=spec.energy_budget)
+        return DoubleIntegratorSwarm(state, u_max=spec.u_max, energy_budget=spec.energy_budget,
+                                     max_speed=spec.max_speed)
     return RigidBodySwarm(state, mass=spec.mass, inertia=spec.inertia, thrust_max=spec.thrust_bound,
                           torque_max=spec.torque_max, energy_budget=spec.mass**2 * spec.energy_budget,
                           thrust_levels=spec.thrust_levels, disturbance_max=spec.disturbance_max,
-                          rng=rng, orbit_n=n_orbit)
+                          rng=rng, orbit_n=n_orbit, max_speed=spec.max_speed)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from pegsn.errors import PegsnError
 from pegsn.planning.base import Planner, References
+from pegsn.planning.encircle import EncirclePlanner
 from pegsn.planning.none import NoPlanner
 from pegsn.planning.sequential import SequentialPlanner
 from pegsn.planning.simultaneous import SimultaneousPlanner
 
 #: name (``planning.method``) -> class with ``from_config(config)``
-PLANNERS: dict[str, type] = {"none": NoPlanner, "sequential": SequentialPlanner, "simultaneous": SimultaneousPlanner}
+PLANNERS: dict[str, type] = {"none": NoPlanner, "sequential": SequentialPlanner, "simultaneous": SimultaneousPlanner,
+                             "encircle": EncirclePlanner}
 
 
 def make_planner(config) -> Planner:
@@ -20,5 +22,5 @@ def make_planner(config) -> Planner:
     return PLANNERS[method].from_config(config)
 
 
-__all__ = ["PLANNERS", "Planner", "References", "NoPlanner", "SequentialPlanner", "SimultaneousPlanner",
+__all__ = ["PLANNERS", "Planner", "References", "EncirclePlanner", "NoPlanner", "SequentialPlanner", "SimultaneousPlanner",
            "make_planner"]

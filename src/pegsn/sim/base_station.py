@@ -15,7 +15,9 @@ from pegsn.assignment import COST_MATRICES
 from pegsn.assignment.dynamic import OBJECTIVES, AssignmentKeeper
 from pegsn.assignment.policies import double_up, nearest_evaders, send_to_standby, standby_points
 from pegsn.network.base import Reports
+from pegsn.network.onboard import Coverage
 from pegsn.planning.base import Planner, References
+from pegsn.search import Searcher
 from pegsn.tracking.base import Track, Tracker
 
 Assigner = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -35,6 +37,13 @@ class BaseStation:
     re-solve every scan), ``shortage`` and ``surplus`` the policies of
     :mod:`pegsn.assignment.policies` for unequal numbers (``region`` (width, height) [m] places the
     stand-by points). ``keeper.log`` lists every change of assignment with its reason.
+
+    Several pursuers per evader (``helpers``, :data:`pegsn.assignment.HELPERS`): after the one-to-one
+    assignment, ``helpers(evaders (E, 2), pursuers (P, 4), assignment, ratio, cost)`` sends the
+    pursuers left over where they help, ``ratio`` the evaders' speed over the pursuers' as the
+    station models it. Search (``searcher``, :class:`pegsn.search.Searcher`): the map of undetected
+    evaders is updated every scan with what arrived (``coverage``), and while fewer evaders are known
+    (tracks plus captures) than expected, the pursuers without a track go where it says.
     """
 
     tracker: Tracker
@@ -51,18 +60,28 @@ class BaseStation:
     surplus: str = "hold"
     region: tuple[float, float] = (100.0, 100.0)
     keeper: AssignmentKeeper | None = None
+    helpers: Callable | None = None
+    speed_ratio: float = 1.0
+    searcher: Searcher | None = None
+    captured: int = 0
     _standby_points: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         if self.keeper is None:
             self.keeper = AssignmentKeeper(self.assigner, self.hysteresis_s, OBJECTIVES[self.criterion])
 
-    def update(self, t: float, reports: Reports, pursuers: np.ndarray) -> References:
-        """Digest the reports that arrived by ``t`` and send each pursuer (P, 4) its reference."""
+    def update(self, t: float, reports: Reports, pursuers: np.ndarray, coverage: Coverage | None = None) -> References:
+        """Digest the reports (and on-board ``coverage``) that arrived by ``t`` and send each pursuer
+        (P, 4) its reference."""
         self.retired = {track_id: until for track_id, until in self.retired.items() if until > t}
         self.tracks = [track for track in self.tracker.update(t, reports) if track.track_id not in self.retired]
         assignment = self._assign(t, pursuers)
-        self.references = self.planner.plan(t, pursuers, self.tracks, assignment, self._standby(pursuers, assignment))
+        idle = self._standby(pursuers, assignment)
+        if self.searcher is not None:
+            self.searcher.update(t, coverage if coverage is not None else Coverage.empty(), first=self.references is None)
+            searching = self.searcher.points(t, pursuers, assignment < 0, len(self.tracks) + self.captured)
+            idle = searching if searching is not None else idle
+        self.references = self.planner.plan(t, pursuers, self.tracks, assignment, idle)
         return self.references
 
     def _assign(self, t: float, pursuers: np.ndarray) -> np.ndarray:
@@ -81,6 +100,9 @@ class BaseStation:
             nearest = nearest_evaders(cost, n_p)
             eligible[:, nearest] = cost[:, nearest]
         assignment = self.keeper.step(t, eligible, track_ids)
+        if self.helpers is not None:
+            now = states[:, :2] + (t - times)[:, None] * states[:, 2:]
+            assignment = self.helpers(now, pursuers, assignment, self.speed_ratio, cost)
         if self.surplus == "double":
             assignment = double_up(cost, assignment)
         return assignment
@@ -101,6 +123,7 @@ class BaseStation:
 
     def retire(self, track_id: int, t: float) -> None:
         """A pursuer reports that it collected the evader of track ``track_id`` (-1: none) at ``t``."""
+        self.captured += 1
         if track_id >= 0:
             self.retired[track_id] = t + self.retire_s
         self.keeper.release(t, track_id)

@@ -15,22 +15,24 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial.distance import pdist
 
-from pegsn.assignment import ASSIGNERS, CRITERIA
+from pegsn.assignment import ASSIGNERS, CRITERIA, HELPERS
 from pegsn.config import Config
 from pegsn.dynamics.rigid_body import make_pursuers
 from pegsn.dynamics.evaders import EvaderPopulation
 from pegsn.following import make_follower
 from pegsn.network import SensorNetwork
 from pegsn.network.base import Reports
+from pegsn.network.onboard import Coverage, OnboardSensors
 from pegsn.planning import make_planner
 from pegsn.planning.base import References
+from pegsn.search import Searcher
 from pegsn.sim.base_station import BaseStation
 from pegsn.sim.link import CommandLink
 from pegsn.sim.result import GameResult, History
 from pegsn.tracking import make_tracker
 from pegsn.tracking.metrics import gospa
 
-STREAMS = ("deployment", "evaders", "evader_motion", "sensing", "pursuers", "link")
+STREAMS = ("deployment", "evaders", "evader_motion", "sensing", "pursuers", "link", "onboard")
 
 
 def component_rngs(seed: int) -> dict[str, np.random.Generator]:
@@ -47,6 +49,16 @@ def pursuer_starts(config: Config, rng: np.random.Generator) -> np.ndarray:
     else:
         position = rng.uniform([0.0, 0.0], [region.width, region.height], size=(n, 2))
     return np.hstack([position, np.zeros((n, 2))])
+
+
+def modelled_speed_ratio(config: Config) -> float:
+    """The evaders' speed over the pursuers' that the base station plans with (Apollonius circles):
+    ``evaders.speed_ratio``, else the smart evaders' bound over ``pursuers.max_speed``, else 1."""
+    if config.evaders.speed_ratio is not None:
+        return config.evaders.speed_ratio
+    if config.pursuers.max_speed is not None and config.evaders.model in ("smart", "escape"):
+        return config.evaders.max_speed / config.pursuers.max_speed
+    return 1.0
 
 
 def captures_at(pursuers: np.ndarray, evaders: np.ndarray, radius: float, speed: float) -> list[tuple[int, int]]:
@@ -134,7 +146,9 @@ def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameR
     """Play one game of ``config`` and return its result; ``on_scan(t)`` reports progress."""
     started = time.perf_counter()
     rngs = component_rngs(config.sim.seed)
-    network = SensorNetwork.from_config(config, rngs["deployment"])
+    mode = config.sensing.mode
+    network = SensorNetwork.from_config(config, rngs["deployment"]) if mode != "onboard" else None
+    onboard = OnboardSensors.from_config(config) if mode != "network" else None
     evaders = EvaderPopulation.sample(config, rngs["evaders"])
     pursuers = make_pursuers(config, pursuer_starts(config, rngs["pursuers"]), rngs["pursuers"])
     station = BaseStation(
@@ -148,12 +162,15 @@ def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameR
         shortage=config.assignment.shortage,
         surplus=config.assignment.surplus,
         region=(config.region.width, config.region.height),
+        helpers=HELPERS.get(config.assignment.method),
+        speed_ratio=modelled_speed_ratio(config),
+        searcher=Searcher.from_config(config, network) if config.search.method != "none" else None,
     )
     follower = make_follower(config)
     link = CommandLink(held=References.hold(pursuers.state, 0.0), p_loss=config.link.p_loss,
                        delay_s=config.link.delay_s, rng=rngs["link"])
     recorder = _Recorder(len(pursuers.state), config.pursuers.safe_distance)
-    in_flight = Reports.empty()
+    in_flight, coverage_in_flight = Reports.empty(), Coverage.empty()
     captures: list[tuple[float, int, int]] = []
 
     dt, steps_per_scan = config.sim.dt_s, config.sim.steps_per_scan
@@ -166,12 +183,18 @@ def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameR
         if k % steps_per_scan == 0:
             alive = evaders.alive(t)
             evaders.new_scan(rngs["evader_motion"])
-            sensed = network.scan(t, evaders.state[alive, :2], rngs["sensing"])
-            in_flight = Reports.concatenate([in_flight, sensed])
+            sensed = [network.scan(t, evaders.state[alive, :2], rngs["sensing"])] if network else []
+            if onboard is not None:
+                seen, covered = onboard.scan(t, evaders.state[alive, :2], pursuers.state[:, :2], rngs["onboard"])
+                sensed.append(seen)
+                coverage_in_flight = Coverage.concatenate([coverage_in_flight, covered])
+            in_flight = Reports.concatenate([in_flight, *sensed])
             arrived = in_flight.t_arrival <= t + 1e-9
             delivered, in_flight = in_flight.select(arrived), in_flight.select(~arrived)
+            landed = coverage_in_flight.t_arrival <= t + 1e-9
+            covered, coverage_in_flight = coverage_in_flight.select(landed), coverage_in_flight.select(~landed)
             recorder.reports.append(delivered)
-            references = station.update(t, delivered, pursuers.state)
+            references = station.update(t, delivered, pursuers.state, covered)
             link.send(t, references)
             recorder.scan(t, evaders.state, alive, pursuers.state, station, references,
                           config.tracking.gospa_c, config.tracking.gospa_p)
@@ -202,7 +225,7 @@ def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameR
         wall_time_s=time.perf_counter() - started,
         dropped_reports=station.tracker.dropped_stale,
         reassignments=station.keeper.reassignments,
-        nodes=network.nodes,
-        supernodes=network.supernode_index,
+        nodes=network.nodes if network else np.zeros((0, 2)),
+        supernodes=network.supernode_index if network else np.zeros(0, dtype=int),
         history=recorder.history(len(evaders), len(pursuers.state)),
     )

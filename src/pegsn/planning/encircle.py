@@ -1,0 +1,67 @@
+"""The `encircle` planner: a group of pursuers on one evader closes a ring around it.
+
+The coordinated manoeuvre the paper's section IX asks for ("as observed in mobs of lions hunting
+an agile prey"), for evaders faster than any one pursuer. The pursuers assigned to one track (by
+``assignment.method = "apollonius"``, or the ``double`` surplus policy) form a group. Its member
+with the least time to capture (14) is the *chaser* and is sent the track itself, as the one-to-one
+planners do; the others are *blockers*, sent to points on a ring of radius
+``rho = min(planning.ring_m, |chaser - evader|)`` around the evader's predicted position, spaced
+``2 pi / n`` apart starting opposite the chaser (the way the evader flees from it), each blocker
+taking its slot by least total distance (``linear_sum_assignment``), and moving on with the
+evader's velocity. As the chaser closes, the ring closes with it; a blocker the evader runs into
+becomes the chaser. A single pursuer on a track, and the pursuers without one, are planned as by the
+`none` planner (no trajectories; the follower flies the capture feedback to its reference).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from pegsn.control import capture_error, time_to_capture
+from pegsn.planning.base import References
+from pegsn.planning.none import NoPlanner
+from pegsn.tracking.base import Track
+
+
+def ring_slots(evader: np.ndarray, chaser: np.ndarray, n: int, radius: float) -> np.ndarray:
+    """(n - 1, 2) the blockers' slots [m]: ``n`` points ``2 pi / n`` apart on the circle of ``radius``
+    around ``evader`` (2,), the chaser's own at its bearing ``chaser`` (2,) left out."""
+    away = np.arctan2(*(np.asarray(chaser) - np.asarray(evader))[::-1])
+    angle = away + 2 * np.pi * np.arange(1, n) / n
+    return np.asarray(evader)[None, :2] + radius * np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+class EncirclePlanner:
+    """Chaser and ring of blockers per track, see the module docstring."""
+
+    def __init__(self, u_max: float, ring_m: float) -> None:
+        self.u_max = u_max
+        self.ring_m = ring_m
+        self._none = NoPlanner()
+
+    @classmethod
+    def from_config(cls, config) -> EncirclePlanner:
+        return cls(config.pursuers.u_max, config.planning.ring_m)
+
+    def plan(self, t: float, pursuers: np.ndarray, tracks: list[Track], assignment: np.ndarray,
+             idle: np.ndarray | None = None) -> References:
+        """The arguments of :meth:`pegsn.planning.base.Planner.plan`; several pursuers may share a track."""
+        references = self._none.plan(t, pursuers, tracks, assignment, idle)
+        for j in np.unique(assignment[assignment >= 0]):
+            group = np.flatnonzero(assignment == j)
+            if len(group) < 2:
+                continue
+            track = tracks[j]
+            e, v = capture_error(pursuers[group], track.state, track.t, t)
+            chaser = group[int(np.argmin(time_to_capture(e, v, self.u_max)))]
+            evader = track.state[:2] + (t - track.t) * track.state[2:]
+            radius = min(self.ring_m, float(np.linalg.norm(pursuers[chaser, :2] - evader)))
+            slots = ring_slots(evader, pursuers[chaser, :2], len(group), radius)
+            blockers = group[group != chaser]
+            rows, cols = linear_sum_assignment(
+                np.linalg.norm(pursuers[blockers, None, :2] - slots[None], axis=-1))
+            for i, slot in zip(blockers[rows], slots[cols]):
+                references.target[i] = np.r_[slot, track.state[2:]]
+                references.t0[i] = t
+        return references
