@@ -1,5 +1,7 @@
 """The scenario schema: the paper's defaults, overrides, and one-line errors."""
 
+import typing
+
 import pytest
 
 from pegsn import config
@@ -69,3 +71,107 @@ def test_malformed_override():
         config.load(overrides=["network.p_d"])
     with pytest.raises(PegsnError, match="must be section.key"):
         config.load(overrides=["p_d=0.3"])
+
+
+# ----------------------------------------------------------------------------- strict types, bounds, fit, cost
+
+
+@pytest.mark.parametrize("override, field", [
+    ("evaders.count=true", "evaders.count"),
+    ('pursuers.count="5"', "pursuers.count"),
+    ("pursuers.count=5.0", "pursuers.count"),
+    ('sim.duration_s="20"', "sim.duration_s"),
+    ("sim.duration_s=false", "sim.duration_s"),
+    ("network.deployment=1", "network.deployment"),
+])
+def test_no_bool_or_string_is_coerced_to_a_number_in_set_and_toml_alike(tmp_path, override, field):
+    with pytest.raises(PegsnError, match=rf"^{field}: "):
+        config.load(overrides=[override])
+    section, rest = override.split(".", 1)
+    key, value = rest.split("=", 1)
+    path = tmp_path / "c.toml"
+    path.write_text(f"[{section}]\n{key} = {value}\n")
+    with pytest.raises(PegsnError, match=rf"^{field}: "):
+        config.load(path)
+
+
+def test_integers_are_taken_for_floats_and_obstacle_arrays_for_triples():
+    cfg = config.load(overrides=["sim.duration_s=20", "following.obstacles=[[10, 10, 2]]"])
+    assert cfg.sim.duration_s == 20.0 and cfg.following.obstacles == [(10, 10, 2)]
+
+
+def _numeric_fields():
+    for section, info in config.Config.model_fields.items():
+        for name, field in info.annotation.model_fields.items():
+            if {int, float} & {field.annotation, *typing.get_args(field.annotation)}:
+                yield f"{section}.{name}", field
+
+
+def test_every_number_in_the_schema_has_a_finite_documented_upper_bound():
+    """Introspects the schema (what `pegsn config` lists): a new field without a bound fails here."""
+    unbounded = [key for key, field in _numeric_fields()
+                 if not any(getattr(m, "le", None) is not None or getattr(m, "lt", None) is not None
+                            for m in field.metadata)]
+    assert unbounded == []
+    assert len(list(_numeric_fields())) > 80
+
+
+@pytest.mark.parametrize("override, field", [
+    ("sim.duration_s=1e308", "sim.duration_s"), ("region.width=1e308", "region.width"),
+    ("pursuers.u_max=1e308", "pursuers.u_max"), ("sim.dt_s=1e-300", "sim.dt_s"),
+    ("sim.seed=18446744073709551615", "sim.seed"), ("pursuers.count=10000", "pursuers.count"),
+    ("network.n_nodes=10000000", "network.n_nodes"), ("following.obstacles=[[1e300, 0, 1]]", "following.obstacles"),
+])
+def test_sizes_and_durations_beyond_their_bounds_are_refused(override, field):
+    with pytest.raises(PegsnError, match=rf"^{field}: ") as caught:
+        config.load(overrides=[override])
+    assert "\n" not in str(caught.value)
+
+
+@pytest.mark.parametrize("overrides, field", [
+    (["region.width=3", "region.height=3"], "region.width"),  # smaller than a capture disc
+    (["region.height=20"], "evaders.margin"),  # 15 m margin on both sides of 20 m
+    (["pursuers.count=200"], "pursuers.count"),  # 0.5 m apart on the 100 m edge, epsilon = 1
+    (["pursuers.count=11", "pursuers.safe_distance=10"], "pursuers.count"),
+    (["pursuers.start=uniform", "pursuers.count=122", "pursuers.safe_distance=10"], "pursuers.count"),
+])
+def test_the_region_must_hold_a_capture_disc_the_evader_margin_and_the_pursuers_starts(overrides, field):
+    with pytest.raises(PegsnError, match=rf"^{field}: "):
+        config.load(overrides=overrides)
+
+
+def test_the_largest_scenarios_that_fit_are_accepted():
+    config.load(overrides=["pursuers.count=100"])  # exactly epsilon apart on the edge
+    config.load(overrides=["pursuers.start=uniform", "pursuers.count=121", "pursuers.safe_distance=10"])
+    config.load(overrides=["region.height=31", "evaders.count=0", "evaders.margin=100"])
+
+
+def test_a_game_above_the_memory_or_work_cap_is_refused_unless_forced():
+    big_network = ["network.n_nodes=1000000"]
+    with pytest.raises(PegsnError, match=r"^network\.n_nodes: .*GiB of memory.*--force"):
+        config.load(overrides=big_network)
+    assert config.load(overrides=big_network, force=True).network.n_nodes == 1_000_000
+    many = ["pursuers.count=200", "region.width=320", "region.height=320"]
+    with pytest.raises(PegsnError, match=r"^pursuers\.count: .*units of work.*--force"):
+        config.load(overrides=many)
+    # the README's 50 v 50 game stays under the caps
+    config.load(overrides=["evaders.count=50", "pursuers.count=50", "region.width=320", "region.height=320",
+                           "network.n_nodes=4096", "network.n_supernodes=16", "sim.duration_s=250"])
+
+
+@pytest.mark.parametrize("n, side", [(400, 100), (3600, 100), (10000, 400)])
+def test_the_network_memory_estimate_bounds_the_measured_peak_within_2x(n, side):
+    import tracemalloc
+
+    import numpy as np
+
+    from pegsn.network import SensorNetwork
+
+    cfg = config.load(overrides=[f"network.n_nodes={n}", f"region.width={side}", f"region.height={side}"])
+    tracemalloc.start()
+    try:
+        SensorNetwork.from_config(cfg, np.random.default_rng(0))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak <= config.estimate(cfg).memory["network.n_nodes"] <= 2 * peak

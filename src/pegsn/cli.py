@@ -68,7 +68,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from pegsn.viz.replay import write_replay
     from pegsn.viz.report import write_report
 
-    config = configuration.load(args.config, args.set, args.seed)
+    config = configuration.load(args.config, args.set, args.seed, force=args.force)
     if args.animate:
         movie_writer(args.animate)
     out = Path(args.out) if args.out else Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}"
@@ -111,7 +111,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from pegsn.experiments.sweep import load_sweep, run_sweep
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, force=args.force)
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / Path(args.sweep).stem
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                         progress=not args.quiet)
@@ -178,6 +178,11 @@ def _configuration_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override one configuration value (repeatable)")
 
 
+def _force_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="play a game above the memory and work caps of pegsn.config.estimate")
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage mistake is one line and exit status 2, like every other user error."""
 
@@ -194,6 +199,7 @@ def parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--out", help="output folder (default runs/seed<N>-<config hash>)")
     run_parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _force_argument(run_parser)
     run_parser.add_argument("--animate", nargs="?", const="game.gif", metavar="FILE",
                             help="also write an animation into the output folder (.gif, or .mp4 with ffmpeg)")
     run_parser.set_defaults(handler=cmd_run)
@@ -210,6 +216,7 @@ def parser() -> argparse.ArgumentParser:
     sweep_parser.add_argument("--out", help="output folder (default runs/sweeps/<sweep file name>)")
     sweep_parser.add_argument("--resume", action="store_true", help="skip the games already in the results")
     sweep_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _force_argument(sweep_parser)
     sweep_parser.set_defaults(handler=cmd_sweep)
     report_parser = commands.add_parser("report", help="tables, paired differences and plots of a sweep")
     report_parser.add_argument("results", help="a sweep's results.parquet")

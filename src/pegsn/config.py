@@ -18,32 +18,58 @@ Choices the paper leaves open (documented here, and in the README):
 * Definition 1 asks for equal position and velocity; a capture is counted
   when ``|p_p - p_e| <= pursuers.capture_radius`` (2 m) and
   ``|v_p - v_e| <= pursuers.capture_speed`` (0.5 m/s) hold together.
+
+Values are strict: a number must be a TOML number (``5``, ``0.5``; an integer field takes
+no ``5.0``), never a string or a boolean, in a file and in ``--set`` alike. Every size and
+duration has a documented finite bound (the ``*_MAX`` constants below, visible in the
+schema as each field's ``le``), the scenario must fit its region (:meth:`Config._fits`),
+and :func:`estimate` bounds a game's memory and work: above :data:`MEMORY_CAP_BYTES` or
+:data:`WORK_CAP` a game is refused unless asked for with ``force`` (``--force``).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from pegsn.errors import PegsnError
 
-Probability = Field(ge=0.0, le=1.0)
+#: Bounds of every size and duration (inclusive). Far beyond any game the paper or a mission
+#: study plays, they keep arithmetic finite and turn a typo (``1e308``) into a one-line refusal.
+SEED_MAX = 2**63 - 1  # a seed fits a signed 64-bit Parquet column
+DURATION_MAX_S = 1e6  # simulated time, lifetimes, delays [s] (about 11.6 days)
+HORIZON_MAX_S = 1e4  # planning horizons and hand-over times [s]
+STEP_MIN_S, STEP_MAX_S = 1e-4, 3600.0  # control, scan, planning and delay steps [s]
+LENGTH_MAX_M = 1e7  # region sides, ranges, radii, margins [m]
+SPEED_MAX = 1e4  # [m/s]
+ACCEL_MAX = 1e3  # thrust, noise and disturbance accelerations [m/s^2]
+GAIN_MAX = 1e12  # weights, gains, masses, energies, signal constants
+RATE_MAX = 1e4  # false alarms and births per scan
+AGENTS_MAX = 1000  # evaders, pursuers, obstacles
+NODES_MAX = 1_000_000  # sensor nodes
+SUPERNODES_MAX = 10_000
+SCANS_MAX = 10_000  # counts of scans, steps and iterations
+ITERATIONS_MAX = 10_000_000  # chain steps, search budgets
+LEVELS_MAX = 10_001  # quantisation levels
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False,
+                              strict=True)
 
 
 class SimConfig(_Section):
-    seed: int = Field(0, ge=0)
-    duration_s: float = Field(200.0, gt=0)
-    dt_s: float = Field(0.1, gt=0, description="control and physics step T_d")
-    scan_period_s: float = Field(1.0, gt=0, description="sensing / tracking period delta")
+    seed: int = Field(0, ge=0, le=SEED_MAX)
+    duration_s: float = Field(200.0, gt=0, le=DURATION_MAX_S)
+    dt_s: float = Field(0.1, ge=STEP_MIN_S, le=STEP_MAX_S, description="control and physics step T_d")
+    scan_period_s: float = Field(1.0, ge=STEP_MIN_S, le=STEP_MAX_S, description="sensing / tracking period delta")
 
     @model_validator(mode="after")
     def _scan_is_multiple_of_step(self) -> SimConfig:
@@ -58,8 +84,8 @@ class SimConfig(_Section):
 
 
 class RegionConfig(_Section):
-    width: float = Field(100.0, gt=0)
-    height: float = Field(100.0, gt=0)
+    width: float = Field(100.0, gt=0, le=LENGTH_MAX_M)
+    height: float = Field(100.0, gt=0, le=LENGTH_MAX_M)
 
     @property
     def area(self) -> float:
@@ -67,20 +93,20 @@ class RegionConfig(_Section):
 
 
 class NetworkConfig(_Section):
-    n_nodes: int = Field(400, ge=1)
+    n_nodes: int = Field(400, ge=1, le=NODES_MAX)
     deployment: Literal["grid", "uniform"] = "grid"
-    n_supernodes: int = Field(4, ge=1)
-    r_t: float = Field(20.0, gt=0, description="transmission range R_t")
-    r_s: float = Field(5.0, gt=0, description="sensing range R_s")
+    n_supernodes: int = Field(4, ge=1, le=SUPERNODES_MAX)
+    r_t: float = Field(20.0, gt=0, le=LENGTH_MAX_M, description="transmission range R_t")
+    r_s: float = Field(5.0, gt=0, le=LENGTH_MAX_M, description="sensing range R_s")
     p_d: float = Field(0.95, ge=0.0, le=1.0)
-    alpha: float = Field(2.0, gt=0)
-    gamma: float = Field(1.0, gt=0)
-    beta: float | None = Field(None, gt=0, description="default 2 (1 + gamma r_s^alpha)")
-    eta: float = Field(2.0, gt=0, description="detection threshold on z_i (> 0: fusion weights by z)")
+    alpha: float = Field(2.0, gt=0, le=10)
+    gamma: float = Field(1.0, gt=0, le=GAIN_MAX)
+    beta: float | None = Field(None, gt=0, le=GAIN_MAX, description="default 2 (1 + gamma r_s^alpha)")
+    eta: float = Field(2.0, gt=0, le=GAIN_MAX, description="detection threshold on z_i (> 0: fusion weights by z)")
     p_te: float = Field(0.05, ge=0.0, le=1.0, description="per-hop transmission failure")
     p_de: float = Field(0.05, ge=0.0, lt=1.0, description="per-hop delay probability")
-    false_alarm_rate: float = Field(1.0, ge=0, description="mean false alarms per scan")
-    delay_step_s: float | None = Field(None, gt=0, description="duration of one delay; default a scan")
+    false_alarm_rate: float = Field(1.0, ge=0, le=RATE_MAX, description="mean false alarms per scan")
+    delay_step_s: float | None = Field(None, ge=STEP_MIN_S, le=STEP_MAX_S, description="duration of one delay; default a scan")
 
     @model_validator(mode="after")
     def _ranges(self) -> NetworkConfig:
@@ -99,18 +125,18 @@ class EvaderConfig(_Section):
     """``linear``: eq. (22); ``straight``: constant velocity (Fig. 5); ``smart``: eq. (22) plus
     fleeing from the nearest pursuer seen within ``sight_range``, ``reaction_delay_s`` late."""
 
-    count: int = Field(5, ge=0)
+    count: int = Field(5, ge=0, le=AGENTS_MAX)
     model: Literal["linear", "straight", "smart"] = "linear"
-    speed_min: float = Field(0.2, ge=0)
-    speed_max: float = Field(0.6, ge=0)
-    accel_noise_std: float = Field(0.05, ge=0, description="the truth's sqrt(Q) in eq. (22)")
-    appear_within_s: float = Field(0.0, ge=0, description="births uniform over [0, this]")
-    mean_lifetime_s: float | None = Field(None, gt=0, description="exponential lifetime; None: forever")
-    margin: float = Field(15.0, ge=0, description="evaders start this far inside the region")
-    sight_range: float = Field(20.0, gt=0, description="smart evaders see pursuers this close [m]")
-    reaction_delay_s: float = Field(1.0, ge=0, description="smart evaders react to what they saw this long ago")
-    flee_accel: float = Field(0.6, ge=0, description="smart evaders' acceleration bound [m/s^2]")
-    max_speed: float = Field(2.0, gt=0, description="smart evaders' speed bound [m/s]")
+    speed_min: float = Field(0.2, ge=0, le=SPEED_MAX)
+    speed_max: float = Field(0.6, ge=0, le=SPEED_MAX)
+    accel_noise_std: float = Field(0.05, ge=0, le=ACCEL_MAX, description="the truth's sqrt(Q) in eq. (22)")
+    appear_within_s: float = Field(0.0, ge=0, le=DURATION_MAX_S, description="births uniform over [0, this]")
+    mean_lifetime_s: float | None = Field(None, gt=0, le=DURATION_MAX_S, description="exponential lifetime; None: forever")
+    margin: float = Field(15.0, ge=0, le=LENGTH_MAX_M, description="evaders start this far inside the region")
+    sight_range: float = Field(20.0, gt=0, le=LENGTH_MAX_M, description="smart evaders see pursuers this close [m]")
+    reaction_delay_s: float = Field(1.0, ge=0, le=STEP_MAX_S, description="smart evaders react to what they saw this long ago")
+    flee_accel: float = Field(0.6, ge=0, le=ACCEL_MAX, description="smart evaders' acceleration bound [m/s^2]")
+    max_speed: float = Field(2.0, gt=0, le=SPEED_MAX, description="smart evaders' speed bound [m/s]")
 
     @model_validator(mode="after")
     def _speeds(self) -> EvaderConfig:
@@ -120,20 +146,20 @@ class EvaderConfig(_Section):
 
 
 class PursuerConfig(_Section):
-    count: int = Field(5, ge=0)
+    count: int = Field(5, ge=0, le=AGENTS_MAX)
     model: Literal["rigid-body", "double-integrator"] = "rigid-body"
-    u_max: float = Field(0.5, gt=0, description="per-axis acceleration bound U^o, eq. (8)")
-    energy_budget: float = Field(500.0, gt=0, description="E^o of eq. (9); the rigid body gets E = m^2 E^o")
+    u_max: float = Field(0.5, gt=0, le=ACCEL_MAX, description="per-axis acceleration bound U^o, eq. (8)")
+    energy_budget: float = Field(500.0, gt=0, le=GAIN_MAX, description="E^o of eq. (9); the rigid body gets E = m^2 E^o")
     start: Literal["uniform", "edge"] = "edge"
-    capture_radius: float = Field(2.0, gt=0)
-    capture_speed: float = Field(0.5, gt=0)
-    safe_distance: float = Field(1.0, gt=0, description="epsilon of section VI")
-    mass: float = Field(1.0, gt=0, description="m [kg] of eqs. (2)-(3)")
-    inertia: float = Field(0.1, gt=0, description="I_z [kg m^2] of eq. (4)")
-    thrust_max: float | None = Field(None, gt=0, description="U_x = U_y [N] of (5); default sqrt(2) m u_max")
-    torque_max: float = Field(0.05, gt=0, description="U_theta [N m] of (5)")
-    thrust_levels: int | None = Field(None, ge=2, description="quantized levels per thruster over [-U, U]")
-    disturbance_max: float = Field(0.0, ge=0, description="additive acceleration, uniform per axis [m/s^2]")
+    capture_radius: float = Field(2.0, gt=0, le=LENGTH_MAX_M)
+    capture_speed: float = Field(0.5, gt=0, le=SPEED_MAX)
+    safe_distance: float = Field(1.0, gt=0, le=LENGTH_MAX_M, description="epsilon of section VI")
+    mass: float = Field(1.0, ge=1e-6, le=GAIN_MAX, description="m [kg] of eqs. (2)-(3)")
+    inertia: float = Field(0.1, ge=1e-9, le=GAIN_MAX, description="I_z [kg m^2] of eq. (4)")
+    thrust_max: float | None = Field(None, gt=0, le=GAIN_MAX, description="U_x = U_y [N] of (5); default sqrt(2) m u_max")
+    torque_max: float = Field(0.05, gt=0, le=GAIN_MAX, description="U_theta [N m] of (5)")
+    thrust_levels: int | None = Field(None, ge=2, le=LEVELS_MAX, description="quantized levels per thruster over [-U, U]")
+    disturbance_max: float = Field(0.0, ge=0, le=ACCEL_MAX, description="additive acceleration, uniform per axis [m/s^2]")
 
     @model_validator(mode="after")
     def _thrust_realises_u_max(self) -> PursuerConfig:
@@ -150,27 +176,27 @@ class PursuerConfig(_Section):
 
 class TrackingConfig(_Section):
     method: Literal["gnn", "mcmcda", "mcmcda-hierarchical"] = "mcmcda"
-    accel_noise_std: float = Field(0.15, gt=0, description="the tracker's sqrt(Q), eq. (22)")
-    measurement_noise_std: float | None = Field(None, gt=0, description="sqrt(R); default r_s / 4")
-    gate: float = Field(13.8, gt=0, description="chi-square gate on the innovation (2 dof)")
-    confirm_hits: int = Field(3, ge=1, description="reports before a track is confirmed")
-    max_misses: int = Field(4, ge=1, description="scans without report before deletion")
-    gospa_c: float = Field(10.0, gt=0)
-    gospa_p: float = Field(2.0, ge=1)
+    accel_noise_std: float = Field(0.15, gt=0, le=ACCEL_MAX, description="the tracker's sqrt(Q), eq. (22)")
+    measurement_noise_std: float | None = Field(None, gt=0, le=LENGTH_MAX_M, description="sqrt(R); default r_s / 4")
+    gate: float = Field(13.8, gt=0, le=GAIN_MAX, description="chi-square gate on the innovation (2 dof)")
+    confirm_hits: int = Field(3, ge=1, le=SCANS_MAX, description="reports before a track is confirmed")
+    max_misses: int = Field(4, ge=1, le=SCANS_MAX, description="scans without report before deletion")
+    gospa_c: float = Field(10.0, gt=0, le=LENGTH_MAX_M)
+    gospa_p: float = Field(2.0, ge=1, le=10)
     mcmcda_window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
-    mcmcda_samples: int = Field(1000, ge=1, description="chain steps per window")
-    mcmcda_d_bar: int = Field(3, ge=1, description="longest gap between two reports of a track [scans]")
-    mcmcda_v_bar: float | None = Field(None, gt=0, description="neighbourhood speed; default speed_max + 4 r / delta")
+    mcmcda_samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
+    mcmcda_d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
+    mcmcda_v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
     mcmcda_gamma: float = Field(0.1, gt=0, lt=1, description="stop probability of a growing track")
     mcmcda_p_z: float = Field(0.01, gt=0, lt=1, description="per-scan probability that a track ends")
-    mcmcda_birth_rate: float = Field(0.05, gt=0, description="new targets per scan over the region")
-    mcmcda_overlap: float = Field(10.0, ge=0, description="hierarchical: margin each area also sees [m]")
+    mcmcda_birth_rate: float = Field(0.05, gt=0, le=RATE_MAX, description="new targets per scan over the region")
+    mcmcda_overlap: float = Field(10.0, ge=0, le=LENGTH_MAX_M, description="hierarchical: margin each area also sees [m]")
 
 
 class AssignmentConfig(_Section):
     method: Literal["bottleneck", "bottleneck-min-sum", "lexicographic", "greedy", "energy"] = "bottleneck-min-sum"
     hysteresis_s: float | None = Field(
-        None, ge=0, description="keep the assignment unless a new one ends this much sooner; None: re-solve each scan")
+        None, ge=0, le=DURATION_MAX_S, description="keep the assignment unless a new one ends this much sooner; None: re-solve each scan")
     shortage: Literal["subset", "nearest"] = Field(
         "subset", description="fewer pursuers: the subset of least bottleneck, or the paper's nearest evaders")
     surplus: Literal["hold", "standby", "double"] = Field(
@@ -180,43 +206,52 @@ class AssignmentConfig(_Section):
 
 class PlanningConfig(_Section):
     method: Literal["none", "sequential", "simultaneous"] = "sequential"
-    step_s: float = Field(0.5, gt=0, description="h [s]: the planned trajectories' sample and decision step")
-    horizon_s: float = Field(30.0, gt=0, description="length of the planned trajectories [s] (replanned every scan)")
-    lookahead_steps: int = Field(8, ge=1, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
-    margin: float = Field(0.5, ge=0, description="the planner keeps pursuers.safe_distance + margin [m]")
-    budget: int = Field(10000, ge=1, description="lattice nodes each search expands before it flies its deepest safe prefix")
-    weight: float = Field(1.5, ge=1, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
-    cell_m: float = Field(2.0, gt=0, description="the lattice search keeps one node per step, velocity and position cell [m]")
+    step_s: float = Field(0.5, ge=STEP_MIN_S, le=STEP_MAX_S, description="h [s]: the planned trajectories' sample and decision step")
+    horizon_s: float = Field(30.0, gt=0, le=HORIZON_MAX_S, description="length of the planned trajectories [s] (replanned every scan)")
+    lookahead_steps: int = Field(8, ge=1, le=SCANS_MAX, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
+    margin: float = Field(0.5, ge=0, le=LENGTH_MAX_M, description="the planner keeps pursuers.safe_distance + margin [m]")
+    budget: int = Field(10000, ge=1, le=ITERATIONS_MAX, description="lattice nodes each search expands before it flies its deepest safe prefix")
+    weight: float = Field(1.5, ge=1, le=100, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
+    cell_m: float = Field(2.0, ge=1e-3, le=LENGTH_MAX_M, description="the lattice search keeps one node per step, velocity and position cell [m]")
 
 
 class FollowingConfig(_Section):
     method: Literal["none", "mpc"] = "mpc"
-    step_s: float = Field(0.2, gt=0, description="h [s]: the MPC's step, inputs held over it, eq. (21)")
-    horizon_steps: int = Field(20, ge=1, description="T of eq. (21), in steps of step_s")
-    q_track: float = Field(10.0, gt=0, description="Q = q I: tracking weight of eq. (21)")
-    r_input: float = Field(0.1, gt=0, description="R = r I: input weight of eq. (21)")
-    p_terminal: float = Field(10.0, ge=0, description="P_0 = p0 I: terminal weight of eq. (21)")
-    potential_gain: float = Field(20.0, ge=0, description="K_j of the potential term q^c of eq. (21) [m^2]")
-    sensing_radius: float = Field(20.0, gt=0, description="other pursuers within this [m] are seen on board")
-    iterations: int = Field(40, ge=1, description="gradient iterations per control step")
-    handover_s: float = Field(3.0, ge=0, description="below this time to capture [s] the capture feedback flies")
-    handover_clearance: float = Field(3.0, ge=0, description="...unless another pursuer is this close [m]")
+    step_s: float = Field(0.2, ge=STEP_MIN_S, le=STEP_MAX_S, description="h [s]: the MPC's step, inputs held over it, eq. (21)")
+    horizon_steps: int = Field(20, ge=1, le=SCANS_MAX, description="T of eq. (21), in steps of step_s")
+    q_track: float = Field(10.0, gt=0, le=GAIN_MAX, description="Q = q I: tracking weight of eq. (21)")
+    r_input: float = Field(0.1, gt=0, le=GAIN_MAX, description="R = r I: input weight of eq. (21)")
+    p_terminal: float = Field(10.0, ge=0, le=GAIN_MAX, description="P_0 = p0 I: terminal weight of eq. (21)")
+    potential_gain: float = Field(20.0, ge=0, le=GAIN_MAX, description="K_j of the potential term q^c of eq. (21) [m^2]")
+    sensing_radius: float = Field(20.0, gt=0, le=LENGTH_MAX_M, description="other pursuers within this [m] are seen on board")
+    iterations: int = Field(40, ge=1, le=SCANS_MAX, description="gradient iterations per control step")
+    handover_s: float = Field(3.0, ge=0, le=HORIZON_MAX_S, description="below this time to capture [s] the capture feedback flies")
+    handover_clearance: float = Field(3.0, ge=0, le=LENGTH_MAX_M, description="...unless another pursuer is this close [m]")
     obstacles: list[tuple[float, float, float]] = Field(
-        default_factory=list, description="static circular obstacles (x, y, radius) [m], seen within sensing_radius")
+        default_factory=list, max_length=AGENTS_MAX, description="static circular obstacles (x, y, radius) [m], seen within sensing_radius")
+
+    @field_validator("obstacles", mode="before")
+    @classmethod
+    def _triples(cls, value: Any) -> Any:
+        """TOML arrays ``[x, y, r]`` are lists: strict validation takes them as the tuples they are."""
+        return [tuple(item) if isinstance(item, list) else item for item in value] if isinstance(
+            value, list) else value
 
     @model_validator(mode="after")
     def _obstacle_radii_positive(self) -> FollowingConfig:
         if any(radius <= 0 for _, _, radius in self.obstacles):
             raise ValueError("following.obstacles: every radius must be > 0")
+        if any(abs(value) > LENGTH_MAX_M for obstacle in self.obstacles for value in obstacle):
+            raise ValueError(f"following.obstacles: every coordinate and radius must be within {LENGTH_MAX_M:g} m")
         return self
 
 
 class ControlConfig(_Section):
     method: Literal["bang-bang", "discrete", "robust"] = "robust"
-    w_bound: float = Field(0.05, ge=0, description="W [m/s^2]: disturbance bound of the robust law (19)")
-    z_bound: float = Field(0.5, ge=0, description="Z [m]: position-noise bound of (19)")
-    n_bound: float = Field(0.1, ge=0, description="N [m/s]: velocity-noise bound of (19)")
-    levels: int = Field(11, ge=2, description="p: size of the quantized input set U_q of (19)")
+    w_bound: float = Field(0.05, ge=0, le=ACCEL_MAX, description="W [m/s^2]: disturbance bound of the robust law (19)")
+    z_bound: float = Field(0.5, ge=0, le=LENGTH_MAX_M, description="Z [m]: position-noise bound of (19)")
+    n_bound: float = Field(0.1, ge=0, le=SPEED_MAX, description="N [m/s]: velocity-noise bound of (19)")
+    levels: int = Field(11, ge=2, le=LEVELS_MAX, description="p: size of the quantized input set U_q of (19)")
     max_over: Literal["corners", "vertices"] = Field("corners", description="(19)'s max: errata 3")
 
 
@@ -224,11 +259,11 @@ class LinkConfig(_Section):
     """The base station -> pursuer command link (off by default: no loss, no delay)."""
 
     p_loss: float = Field(0.0, ge=0.0, le=1.0, description="probability a reference message is lost")
-    delay_s: float = Field(0.0, ge=0.0, description="latency of a reference message [s]")
+    delay_s: float = Field(0.0, ge=0.0, le=DURATION_MAX_S, description="latency of a reference message [s]")
 
 
 class OrbitConfig(_Section):
-    altitude_km: float | None = Field(None, gt=0, description="circular orbit (Clohessy-Wiltshire); None: plane")
+    altitude_km: float | None = Field(None, gt=0, le=1e6, description="circular orbit (Clohessy-Wiltshire); None: plane")
 
 
 class Config(_Section):
@@ -244,6 +279,29 @@ class Config(_Section):
     control: ControlConfig = ControlConfig()
     orbit: OrbitConfig = OrbitConfig()
     link: LinkConfig = LinkConfig()
+
+    @model_validator(mode="after")
+    def _fits(self) -> Config:
+        """The region holds a capture disc, the evaders' start margin, and the pursuers' starts
+        at least ``pursuers.safe_distance`` (epsilon) apart: along the bottom edge, spacing
+        ``width / count``; uniform, a square lattice of spacing epsilon must have room for them."""
+        region, pursuers, evaders = self.region, self.pursuers, self.evaders
+        side = min(region.width, region.height)
+        if side < 2 * pursuers.capture_radius:
+            raise ValueError(f"region.{'width' if region.width == side else 'height'}: must be >= 2 * "
+                             f"pursuers.capture_radius = {2 * pursuers.capture_radius:g} m, got {side:g}")
+        if evaders.count and 2 * evaders.margin >= side:
+            raise ValueError(f"evaders.margin: must be < half the region's smaller side ({side / 2:g} m), "
+                             f"got {evaders.margin:g}")
+        eps = pursuers.safe_distance
+        if pursuers.start == "edge":
+            room = math.floor(region.width / eps * (1 + 1e-12))
+        else:
+            room = math.floor(region.width / eps + 1) * math.floor(region.height / eps + 1)
+        if pursuers.count > room:
+            raise ValueError(f"pursuers.count: at most {room} start {eps:g} m (pursuers.safe_distance) apart "
+                             f"in the region (pursuers.start = {pursuers.start!r}), got {pursuers.count}")
+        return self
 
     @property
     def r_std(self) -> float:
@@ -271,6 +329,70 @@ class Config(_Section):
         return "\n".join(lines)
 
 
+#: Caps on :func:`estimate`: a game above either is refused unless ``force`` (``--force``).
+MEMORY_CAP_BYTES = 4 * 2**30
+#: A worst case (every planner search spends its budget): the default game estimates 9e7 units
+#: and plays in about 10 s, the README's 50 v 50 game 7e9, 100 pursuers 2.2e10; 200 pursuers in a
+#: 320 m square (8e10) are refused.
+WORK_CAP = 5e10
+
+
+@dataclass(frozen=True)
+class Cost:
+    """A game's estimated peak memory [bytes] and work [units, ~1e7/s on one core], each split into
+    terms keyed by the field that drives it, so a refusal can name that field."""
+
+    memory: dict[str, float]
+    work: dict[str, float]
+
+    @property
+    def memory_bytes(self) -> float:
+        return sum(self.memory.values())
+
+    @property
+    def work_units(self) -> float:
+        return sum(self.work.values())
+
+
+def estimate(config: Config) -> Cost:
+    """Upper estimates of a game's memory and work over its whole ``sim.duration_s``.
+
+    Memory: the communication graph holds m = n (n - 1) / 2 min(1, pi R_t^2 / area) pairs at
+    about 120 bytes each (k-d tree pairs, COO and CSR copies), the k supernodes' breadth-first
+    trees 12 k n bytes, and the recorded history 8 bytes per number per scan (2 per evader,
+    5 per pursuer, 10 per track); the network term is 1.1-1.3x the measured peak (tests). Work: per control step P followers of horizon x iterations
+    x min(P, 10) neighbour terms; per scan a search budget per pursuer against up to P
+    frozen paths, the chain's samples x window, and the reports (evaders + false alarms).
+    """
+    sim, net, e, p = config.sim, config.network, config.evaders.count, config.pursuers.count
+    scans, steps = sim.duration_s / sim.scan_period_s, sim.duration_s / sim.dt_s
+    n, area = net.n_nodes, config.region.area
+    pairs = n * (n - 1) / 2 * min(1.0, math.pi * net.r_t**2 / area)
+    memory = {"network.n_nodes": 120 * pairs + 12 * net.n_supernodes * n + 200 * n,
+              "sim.duration_s": 8 * scans * (2 * e + 5 * p + 10 * e + net.false_alarm_rate)}
+    follow = config.following
+    per_pursuer = follow.horizon_steps * follow.iterations * min(p, 10) if follow.method == "mpc" else 10
+    plan = config.planning.budget * max(p, 1) if config.planning.method != "none" else 1
+    mcmcda = config.tracking.mcmcda_samples * config.tracking.mcmcda_window
+    work = {"pursuers.count": steps * p * per_pursuer + scans * p * plan,
+            "tracking.mcmcda_samples": scans * mcmcda if config.tracking.method != "gnn" else 0.0,
+            "network.false_alarm_rate": scans * 10 * (e + net.false_alarm_rate) * (1 + config.tracking.confirm_hits)}
+    return Cost(memory=memory, work=work)
+
+
+def check_cost(config: Config) -> None:
+    """Refuse, in one line naming the field that drives it, a game whose :func:`estimate` is above a cap."""
+    cost = estimate(config)
+    for total, cap, terms, what in ((cost.memory_bytes, MEMORY_CAP_BYTES, cost.memory, "memory"),
+                                    (cost.work_units, WORK_CAP, cost.work, "work")):
+        if total > cap:
+            key = max(terms, key=terms.get)
+            amount = f"{total / 2**30:.3g} GiB" if what == "memory" else f"{total:.3g} units"
+            limit = f"{cap / 2**30:g} GiB" if what == "memory" else f"{cap:.3g} units"
+            raise PegsnError(f"{key}: the game needs about {amount} of {what}, above the cap of {limit} "
+                             "(see pegsn.config.estimate); pass --force to play it anyway")
+
+
 def _toml_value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -296,8 +418,12 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     return path, value
 
 
-def build(data: dict[str, Any] | None = None, overrides: list[str] = (), seed: int | None = None) -> Config:
-    """Validate plain data plus overrides (and an optional seed) into a :class:`Config`."""
+def build(data: dict[str, Any] | None = None, overrides: list[str] = (), seed: int | None = None, *,
+          force: bool = False) -> Config:
+    """Validate plain data plus overrides (and an optional seed) into a :class:`Config`.
+
+    Unless ``force``, a configuration above the caps of :func:`check_cost` is refused too.
+    """
     merged: dict[str, Any] = {k: dict(v) if isinstance(v, dict) else v for k, v in (data or {}).items()}
     for text in overrides:
         (section, key), value = parse_override(text)
@@ -307,13 +433,17 @@ def build(data: dict[str, Any] | None = None, overrides: list[str] = (), seed: i
     if seed is not None:
         merged.setdefault("sim", {})["seed"] = seed
     try:
-        return Config.model_validate(merged)
+        config = Config.model_validate(merged)
     except ValidationError as error:
         raise PegsnError(_one_line(error)) from None
+    if not force:
+        check_cost(config)
+    return config
 
 
-def load(path: str | Path | None = None, overrides: list[str] = (), seed: int | None = None) -> Config:
-    """Read a TOML scenario file (or the defaults when ``path`` is None) and apply overrides."""
+def load(path: str | Path | None = None, overrides: list[str] = (), seed: int | None = None, *,
+         force: bool = False) -> Config:
+    """Read a TOML scenario file (or the defaults when ``path`` is None) and apply overrides (see :func:`build`)."""
     data: dict[str, Any] = {}
     if path is not None:
         try:
@@ -322,7 +452,7 @@ def load(path: str | Path | None = None, overrides: list[str] = (), seed: int | 
             raise PegsnError(f"{path}: cannot read the configuration file ({error.strerror})") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
             raise PegsnError(f"{path}: not valid TOML ({error})") from None
-    return build(data, overrides, seed)
+    return build(data, overrides, seed, force=force)
 
 
 def _one_line(error: ValidationError) -> str:

@@ -169,9 +169,11 @@ def label_of(overrides: dict[str, Any]) -> str:
     return " ".join(f"{key}={value}" for key, value in overrides.items()) or "(base)"
 
 
-def build_sweep(spec: SweepSpec, base_dir: Path = Path("."), text: str = "") -> Sweep:
-    """Validate every point's configuration and expand the (point, seed) games, point-major."""
-    base = configuration.load(base_dir / spec.base).model_dump(mode="json") if spec.base else {}
+def build_sweep(spec: SweepSpec, base_dir: Path = Path("."), text: str = "", *, force: bool = False) -> Sweep:
+    """Validate every point's configuration and expand the (point, seed) games, point-major.
+
+    ``force``: accept games above the caps of :func:`pegsn.config.check_cost`."""
+    base = configuration.load(base_dir / spec.base, force=True).model_dump(mode="json") if spec.base else {}
     base = _merged(base, spec.common)
     games: list[Game] = []
     seen: dict[str, int] = {}
@@ -179,7 +181,7 @@ def build_sweep(spec: SweepSpec, base_dir: Path = Path("."), text: str = "") -> 
         label = label_of(overrides)
         data = _merged(base, overrides)
         try:
-            configs = [configuration.build(data, seed=seed) for seed in spec.seed_values]
+            configs = [configuration.build(data, seed=seed, force=force) for seed in spec.seed_values]
         except PegsnError as error:
             raise PegsnError(f"point {point} ({label}): {error}") from None
         first = configs[0].digest()
@@ -194,7 +196,7 @@ def build_sweep(spec: SweepSpec, base_dir: Path = Path("."), text: str = "") -> 
     return Sweep(spec=spec, games=games, text=text)
 
 
-def load_sweep(path: str | Path) -> Sweep:
+def load_sweep(path: str | Path, *, force: bool = False) -> Sweep:
     """Read and validate a sweep file; every mistake is one :class:`PegsnError` line."""
     path = Path(path)
     try:
@@ -208,7 +210,7 @@ def load_sweep(path: str | Path) -> Sweep:
         spec = SweepSpec.model_validate(data)
     except ValidationError as error:
         raise PegsnError(f"{path}: {configuration._one_line(error)}") from None
-    return build_sweep(spec, path.parent, text)
+    return build_sweep(spec, path.parent, text, force=force)
 
 
 # ----------------------------------------------------------------------------- playing a game
