@@ -23,6 +23,16 @@ def test_run_writes_summary_config_and_picture(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["game"]
 
 
+def test_an_animation_path_with_a_folder_is_written_there_and_listed(tmp_path, capsys):
+    short = [arg.replace("sim.duration_s=30", "sim.duration_s=4") for arg in FAST]
+    movie = tmp_path / "movies" / "a.gif"
+    assert main(["run", *short, "--out", str(tmp_path / "game"), "--animate", str(movie)]) == 0
+    assert movie.read_bytes()[:3] == b"GIF" and sorted(p.name for p in movie.parent.iterdir()) == ["a.gif"]
+    closing = capsys.readouterr().err
+    assert str(movie) in closing and "replay.html" in closing
+    assert not list((tmp_path / "game").glob("*.gif"))
+
+
 def test_same_seed_same_json(tmp_path, capsys):
     outputs = []
     for name in ("a", "b"):

@@ -11,14 +11,11 @@ from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
 
-from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from pegsn import config as configuration
 from pegsn.errors import PegsnError
-
-stderr = Console(stderr=True)
-
+from pegsn.progress import scan_progress, stderr
 
 #: Written into every output folder, so that a later run may replace that folder and no other.
 MARKER = ".pegsn-output"
@@ -49,18 +46,6 @@ def staged_output(out: Path):
     scratch.rename(out)
 
 
-@contextmanager
-def scan_progress(total_s: float, quiet: bool):
-    """A rich progress bar over simulated time on stderr; yields the ``on_scan(t)`` callback."""
-    if quiet:
-        yield None
-        return
-    columns = (TextColumn("game"), BarColumn(), TextColumn("t = {task.completed:.0f} s"), TimeElapsedColumn())
-    with Progress(*columns, console=stderr, transient=True) as progress:
-        task = progress.add_task("game", total=total_s)
-        yield lambda t: progress.update(task, completed=t)
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from pegsn.sim import run
     from pegsn.viz.animate import animate_game, movie_writer
@@ -73,6 +58,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         movie_writer(args.animate)
     out = Path(args.out) if args.out else Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}"
     check_output(out)
+    # A bare file name goes into the output folder; a path with a folder goes where it says.
+    movie = Path(args.animate) if args.animate else None
+    beside = movie is not None and movie.parent != Path(".")
+    if beside and movie.is_dir():
+        raise PegsnError(f"--animate {movie}: is a folder; name a file ending in .gif or .mp4")
     with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
         result = run(config, on_scan=on_scan)
     summary = result.summary()
@@ -82,17 +72,33 @@ def cmd_run(args: argparse.Namespace) -> int:
         (folder / "config.toml").write_text(config.to_toml())
         files = [plot_game(result, folder / "game.png", **extent).name,
                  write_replay(result, folder / "replay.html", **extent).name]
-        if args.animate:
-            files.append(animate_game(result, folder / Path(args.animate).name, **extent).name)
+        if movie is not None and not beside:
+            files.append(animate_game(result, folder / movie.name, **extent).name)
         write_report(summary, config, folder, files)
+    closing = f"results in {out}/ ({', '.join(['summary.json', 'config.toml', 'report.md', *files])})"
+    if beside:
+        closing += f"; animation {_write_beside(movie, lambda path: animate_game(result, path, **extent))}"
     if args.json:
         print(json.dumps(summary))
     else:
         done = summary["time_to_capture_all"]
         stderr.print(f"{summary['captured']}/{summary['evaders']} evaders captured"
                      + (f", all by t = {done:.1f} s" if done is not None else "")
-                     + f"; results in {out}/ (summary.json, config.toml, report.md, game.png, replay.html)")
+                     + f"; {closing}", markup=False, soft_wrap=True)
     return 0
+
+
+def _write_beside(path: Path, write: Callable[[Path], Path]) -> Path:
+    """Write a file outside the output folder through a temporary name, so nothing is half-written."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    scratch = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        write(scratch)
+    except BaseException:
+        scratch.unlink(missing_ok=True)
+        raise
+    scratch.replace(path)
+    return path
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
@@ -195,7 +201,8 @@ def parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
     run_parser.add_argument("--animate", nargs="?", const="game.gif", metavar="FILE",
-                            help="also write an animation into the output folder (.gif, or .mp4 with ffmpeg)")
+                            help="also write an animation (.gif, or .mp4 with ffmpeg): a bare name goes into "
+                            "the output folder, a path where it says (default game.gif)")
     run_parser.set_defaults(handler=cmd_run)
     figure_parser = commands.add_parser("figure", help="reproduce one of the paper's figures")
     figure_parser.add_argument("name", help="fig4, fig5, fig6, assignment-ratio, swap, cross3 or ring")

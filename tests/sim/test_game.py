@@ -17,6 +17,8 @@ def test_the_default_hierarchy_captures_a_small_game():
     assert summary["time_to_capture_all"] == max(summary["capture_times"])
     assert summary["tracking_gospa_mean"] is not None
     assert len(result.history.t) == int(result.duration_s) + (result.duration_s % 1 > 0)
+    assert result.history.end_t == result.duration_s  # the game's last instant, after its last capture
+    assert np.isnan(result.history.end_evader_position).all()  # both captured: none left alive
 
 
 def test_same_seed_same_result_and_other_seed_differs():

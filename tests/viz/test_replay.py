@@ -22,7 +22,9 @@ def result():
 
 def test_data_hold_one_frame_per_scan_and_no_nan(result):
     data = replay_data(result, **EXTENT)
-    assert len(data["frames"]) == len(result.history.t)
+    assert len(data["frames"]) == len(result.history.t) + 1  # every scan and the game's end
+    assert data["frames"][-1]["t"] == result.duration_s
+    assert sum(c["t"] <= data["frames"][-1]["t"] for c in data["captures"]) == result.captured == result.evaders
     assert len(data["nodes"]) == len(result.nodes)
     assert "NaN" not in json.dumps(data)
     k = len(data["frames"]) // 2
@@ -50,11 +52,15 @@ def test_page_in_headless_chromium(result, tmp_path):
         page.on("console", lambda message: errors.append(message.text) if message.type == "error" else None)
         page.on("pageerror", lambda error: errors.append(str(error)))
         page.goto(page_path.as_uri())
-        assert page.evaluate("window.replay.frames") == len(result.history.t)
+        frames = len(result.history.with_end().t)
+        assert frames == len(result.history.t) + 1  # the fixture's game ends between two scans
+        assert page.evaluate("window.replay.frames") == frames
         before = page.locator("canvas").screenshot()
-        page.locator("#slider").fill(str(len(result.history.t) - 1))
-        assert page.evaluate("window.replay.frame") == len(result.history.t) - 1
-        assert f"scan {len(result.history.t)} /" in page.locator("#frame").inner_text()
+        page.locator("#slider").fill(str(frames - 1))
+        assert page.evaluate("window.replay.frame") == frames - 1
+        last = page.locator("#frame").inner_text()
+        assert f"t = {result.duration_s:.1f} s" in last  # the game's end, between scans here
+        assert f"captured {result.captured}" in last and result.captured == result.evaders
         assert page.locator("canvas").screenshot() != before
         page.locator("#slider").fill("0")
         page.locator("#play").click()

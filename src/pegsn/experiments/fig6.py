@@ -33,12 +33,12 @@ def _snapshot(ax, results: dict[str, GameResult], k: int, width: float, height: 
     first = next(iter(results.values()))
     ax.scatter(*first.nodes.T, s=3, facecolors="none", edgecolors="0.8", linewidths=0.4)
     colours = plt.get_cmap("tab10")
-    history = first.history
+    history = first.history.with_end()
     k = min(k, len(history.t) - 1)
     alive = ~np.isnan(history.evader_position[k, :, 0])
     ax.scatter(*history.evader_position[k, alive].T, s=160, facecolors="none", edgecolors="tab:red", linewidths=1.5)
     for policy, result in results.items():
-        h = result.history
+        h = result.history.with_end()
         kk = min(k, len(h.t) - 1)
         for i, (position, track) in enumerate(zip(h.pursuer_position[kk], h.assignment[kk])):
             colour = colours(track % 10) if track >= 0 else "0.5"
@@ -57,7 +57,7 @@ def make(out: Path, seed: int) -> list[Path]:
     """Play the scenario under both policies and save the snapshots and the two summaries."""
     results = {policy: run(fig6_config(seed, policy)) for policy in POLICIES}
     region = fig6_config(seed, "bottleneck").region
-    longest = max(len(r.history.t) for r in results.values())
+    longest = max(len(r.history.with_end().t) for r in results.values())
     scans = np.linspace(0, longest - 1, 6).round().astype(int)
     fig, axes = plt.subplots(2, 3, figsize=(11, 7.5))
     for ax, k in zip(axes.flat, scans):

@@ -110,7 +110,12 @@ class _Recorder(SafetyCounter):
             self.tracks.append((scan, track.track_id, state, track.covariance[:2, :2]))
         self.rows["gospa"].append(gospa(evaders[alive, :2], estimates[:, :2], c=c, p=p)["distance"])
 
+    def finish(self, t, evaders, alive, pursuers) -> None:
+        """The game's last instant (its end time), drawn as the final frame of every time view."""
+        self.end = (t, np.where(alive[:, None], evaders[:, :2], np.nan), pursuers[:, :2].copy())
+
     def history(self, n_evaders: int, n_pursuers: int) -> History:
+        end_t, end_evaders, end_pursuers = self.end
         reports = Reports.concatenate(self.reports)
         scans = len(self.rows["t"])
         return History(
@@ -127,6 +132,9 @@ class _Recorder(SafetyCounter):
             report_position=reports.position,
             report_false=reports.false_alarm,
             gospa=np.array(self.rows["gospa"]),
+            end_t=end_t,
+            end_evader_position=end_evaders.reshape(n_evaders, 2),
+            end_pursuer_position=end_pursuers.reshape(n_pursuers, 2),
         )
 
 
@@ -190,6 +198,7 @@ def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameR
             link.hold(i, pursuers.state[i], t + dt)
     else:
         t = n_steps * dt
+    recorder.finish(round(t, 9), evaders.state, evaders.alive(t), pursuers.state)
 
     return GameResult(
         seed=config.sim.seed,

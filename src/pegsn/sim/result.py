@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -22,6 +22,9 @@ class History:
     track_covariance : (M, 2, 2) its position covariance (at the track's own time)
     report_t, report_position, report_false : arrivals at the base station
     gospa : (S,) GOSPA between alive evaders and tracks at each scan
+    end_t, end_evader_position (E, 2), end_pursuer_position (P, 2) : the game's last instant
+        (its end time, after the last capture), which falls between scans when the game ends
+        early; ``None`` when only the scans were recorded. :meth:`with_end` appends it as a row.
     """
 
     t: np.ndarray
@@ -37,6 +40,35 @@ class History:
     report_position: np.ndarray
     report_false: np.ndarray
     gospa: np.ndarray
+    end_t: float | None = None
+    end_evader_position: np.ndarray | None = None
+    end_pursuer_position: np.ndarray | None = None
+
+    def with_end(self) -> History:
+        """The history with the game's last instant as a final row, so that pictures and replays
+        end where the game did, with every capture (S + 1 rows; unchanged when the game ended on a
+        scan or no end was recorded). The final row keeps the last scan's assignment, references
+        and tracks, the tracks predicted to the end time; its GOSPA repeats the last scan's."""
+        if self.end_t is None or self.end_t <= self.t[-1] + 1e-9:
+            return self
+        last = len(self.t) - 1
+        mine = self.track_scan == last
+        lead = self.end_t - self.t[-1]
+        states = self.track_state[mine] + lead * np.c_[self.track_state[mine, 2:], np.zeros((mine.sum(), 2))]
+        return replace(
+            self,
+            t=np.r_[self.t, self.end_t],
+            evader_position=np.concatenate([self.evader_position, self.end_evader_position[None]]),
+            pursuer_position=np.concatenate([self.pursuer_position, self.end_pursuer_position[None]]),
+            assignment=np.concatenate([self.assignment, self.assignment[-1:]]),
+            reference_position=np.concatenate([self.reference_position, self.reference_position[-1:]]),
+            track_scan=np.r_[self.track_scan, np.full(mine.sum(), last + 1)],
+            track_id=np.r_[self.track_id, self.track_id[mine]],
+            track_state=np.concatenate([self.track_state, states]),
+            track_covariance=np.concatenate([self.track_covariance, self.track_covariance[mine]]),
+            gospa=np.r_[self.gospa, self.gospa[-1]],
+            end_t=None, end_evader_position=None, end_pursuer_position=None,
+        )
 
     def pursuer_position_at(self, t: float, pursuer: int) -> np.ndarray:
         """(2,) where ``pursuer`` was at ``t`` [s], interpolated linearly between the scans around it

@@ -68,7 +68,7 @@ def read_reports(path: Path) -> Reports:
 
 def cmd_track(args) -> int:
     """The ``pegsn track`` command: read, track (with a progress bar), write; 0 on success."""
-    from pegsn.cli import scan_progress, stderr
+    from pegsn.progress import scan_progress, stderr
     from pegsn.config import load
 
     config = load(args.config, args.set)

@@ -34,7 +34,7 @@ def animate_game(result: GameResult, path: str | Path, *, width: float, height: 
     """Write the game as a movie; the format follows the suffix of ``path`` (.gif or .mp4)."""
     path = Path(path)
     writer_class = movie_writer(path.name)
-    history = result.history
+    history = result.history.with_end()
     fig, ax = plt.subplots(figsize=(6, 6))
     ax.set(xlim=(0, width), ylim=(0, height), aspect="equal", xlabel="x [m]", ylabel="y [m]")
     ax.scatter(*result.nodes.T, s=3, facecolors="none", edgecolors="0.8", linewidths=0.5)
@@ -55,7 +55,7 @@ def animate_game(result: GameResult, path: str | Path, *, width: float, height: 
         gaps = np.full((len(segments), 1, 2), np.nan)
         links.set_data(*np.concatenate([segments, gaps], axis=1).reshape(-1, 2).T)
         done = sum(t <= history.t[k] + 1e-9 for t in result.capture_times)
-        title.set_text(f"t = {history.t[k]:.0f} s, {done}/{result.evaders} captured")
+        title.set_text(f"t = {history.t[k]:.1f} s, {done}/{result.evaders} captured")
         return evaders, tracks, pursuers, links, title
 
     movie = FuncAnimation(fig, draw, frames=len(history.t), blit=False)

@@ -15,7 +15,7 @@ from pegsn.sim.result import GameResult  # noqa: E402
 
 def plot_game(result: GameResult, path: str | Path, *, width: float, height: float) -> Path:
     """Save the x-y picture of a game: network, true evader paths, tracks, pursuers, captures."""
-    history = result.history
+    history = result.history.with_end()
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     ax.scatter(*result.nodes.T, s=4, facecolors="none", edgecolors="0.75", linewidths=0.5, label="sensor nodes")
     ax.scatter(*result.nodes[result.supernodes].T, s=40, marker="^", color="0.45", label="supernodes")

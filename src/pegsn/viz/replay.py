@@ -25,7 +25,7 @@ def _rounded(array: np.ndarray, digits: int = 2) -> list:
 
 def replay_data(result: GameResult, *, width: float, height: float) -> dict:
     """The JSON the page plays: one entry per scan."""
-    history = result.history
+    history = result.history.with_end()
     frames = []
     for k, t in enumerate(history.t):
         mine = history.track_scan == k
