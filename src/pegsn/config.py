@@ -249,7 +249,7 @@ class PlanningConfig(_Section):
     budget: int = Field(10000, ge=1, le=ITERATIONS_MAX, description="lattice nodes each search expands before it flies its deepest safe prefix")
     weight: float = Field(1.5, ge=1, le=100, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
     cell_m: float = Field(2.0, ge=1e-3, le=LENGTH_MAX_M, description="the lattice search keeps one node per step, velocity and position cell [m]")
-    ring_m: float = Field(10.0, gt=0, le=LENGTH_MAX_M, description="encircle: the blockers' ring radius around the evader, at most [m]")
+    ring_m: float = Field(30.0, gt=0, le=LENGTH_MAX_M, description="encircle: the blockers' ring radius around the evader, at most [m]")
 
 
 class FollowingConfig(_Section):

@@ -6,9 +6,10 @@ an agile prey"), for evaders faster than any one pursuer. The pursuers assigned 
 with the least time to capture (14) is the *chaser* and is sent the track itself, as the one-to-one
 planners do; the others are *blockers*, sent to points on a ring of radius
 ``rho = min(planning.ring_m, |chaser - evader|)`` around the evader's predicted position, spaced
-``2 pi / n`` apart starting opposite the chaser (the way the evader flees from it), each blocker
-taking its slot by least total distance (``linear_sum_assignment``), and moving on with the
-evader's velocity. As the chaser closes, the ring closes with it; a blocker the evader runs into
+``2 pi / n`` apart from the chaser's bearing (so they stand on the sides and ahead of the way the
+evader flees from it), inside the region when it is bounded, each blocker taking its slot by least
+total distance (``linear_sum_assignment``) and told to wait there at rest: a blocker is no faster
+than the evader, so it heads it off instead of following it. As the chaser closes, the ring closes with it; a blocker the evader runs into
 becomes the chaser. A single pursuer on a track, and the pursuers without one, are planned as by the
 `none` planner (no trajectories; the follower flies the capture feedback to its reference).
 """
@@ -35,14 +36,17 @@ def ring_slots(evader: np.ndarray, chaser: np.ndarray, n: int, radius: float) ->
 class EncirclePlanner:
     """Chaser and ring of blockers per track, see the module docstring."""
 
-    def __init__(self, u_max: float, ring_m: float) -> None:
+    def __init__(self, u_max: float, ring_m: float, extent: tuple[float, float] | None = None) -> None:
         self.u_max = u_max
         self.ring_m = ring_m
+        self.extent = extent  # a bounded region's (width, height) [m]: slots are kept inside it
         self._none = NoPlanner()
 
     @classmethod
     def from_config(cls, config) -> EncirclePlanner:
-        return cls(config.pursuers.u_max, config.planning.ring_m)
+        region = config.region
+        return cls(config.pursuers.u_max, config.planning.ring_m,
+                   (region.width, region.height) if region.edges == "bounded" else None)
 
     def plan(self, t: float, pursuers: np.ndarray, tracks: list[Track], assignment: np.ndarray,
              idle: np.ndarray | None = None) -> References:
@@ -58,10 +62,12 @@ class EncirclePlanner:
             evader = track.state[:2] + (t - track.t) * track.state[2:]
             radius = min(self.ring_m, float(np.linalg.norm(pursuers[chaser, :2] - evader)))
             slots = ring_slots(evader, pursuers[chaser, :2], len(group), radius)
+            if self.extent is not None:
+                slots = np.clip(slots, 0.0, self.extent)
             blockers = group[group != chaser]
             rows, cols = linear_sum_assignment(
                 np.linalg.norm(pursuers[blockers, None, :2] - slots[None], axis=-1))
             for i, slot in zip(blockers[rows], slots[cols]):
-                references.target[i] = np.r_[slot, track.state[2:]]
+                references.target[i] = np.r_[slot, 0.0, 0.0]
                 references.t0[i] = t
         return references
