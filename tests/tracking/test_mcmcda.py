@@ -1,15 +1,37 @@
-"""The MCMCDA chain: eq. (9) against an independent evaluation, and the sampler's visit
-frequencies against the exact posterior by enumeration (the test of the proposal ratios)."""
+"""The MCMCDA chain: eq. (9) against an independent evaluation, and the sampler against the
+exact posterior by enumeration, move pair by move pair (the test of the proposal ratios).
+
+The exactness test: a Metropolis-Hastings kernel made of one move and its reverse keeps the
+posterior of eq. (9) invariant on its own, restricted to the hypotheses those moves connect
+(found here by a breadth-first search over an independent description of each move). Start
+``n`` independent chains from exact draws of that restricted posterior, run each ``L`` steps:
+if the kernel is right their end states are exact, independent draws again, so the
+chi-square of their counts against the posterior has its textbook law (no thinning, no
+autocorrelation, no burn-in). ``n`` is chosen so that every cell expects at least 20 counts.
+
+Power, shown by mutants (``PEGSN_MUTANTS=1 pytest tests/tracking/test_mcmcda.py -k mutant``
+copies the package, plants the bug and expects the pair's test to fail): the track switch's
+reverse without its move-type probability (the defect of issue 12) and the merge's reverse
+with ``log(n - 2)`` for ``log(n - 3)``; the merge window holds tracks of 4, 5 and 6 reports so
+that the merge's reverse depends on the track's length. Both fail (run of 2026-12-16, 198 s
+for the two, most of it compiling).
+"""
 
 import itertools
 import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import stats
 
 from pegsn.tracking import kalman
-from pegsn.tracking.mcmcda import MCMCDAModel, log_posterior, reachable, run_chain
+from pegsn.tracking.mcmcda import (BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE, MCMCDAModel,
+                                   log_posterior, reachable, run_chain)
 
 # a tiny window: 4 scans, 6 reports, close enough that many partitions are plausible (four
 # scans, so that a track can be split and two merged)
@@ -91,49 +113,178 @@ def test_log_posterior_matches_eq_9_scan_by_scan():
         assert ours == pytest.approx(_oracle_log_posterior(MODEL, POS, SCANS, T, tracks), abs=1e-9)
 
 
-def test_visit_frequencies_match_the_enumerated_posterior():
-    """Chi-square of thinned visit counts against the exact posterior (fixed seed).
+# -- the move graph, described independently of the sampler ------------------------------
 
-    Thinning by 40 steps leaves the kept states close to independent (their lag-1
-    autocorrelation of the state label is checked too), so the statistic is chi-square with
-    cells - 1 degrees of freedom; cells with expected count under 5 are pooled."""
-    hyps = _hypotheses(MODEL, POS, SCANS)
-    logp = np.array([_oracle_log_posterior(MODEL, POS, SCANS, T, h) for h in hyps])
+
+def _growths(model, pos, scans, last, free):
+    """Every sequence of reports from ``free`` that can follow report ``last`` (the empty one too)."""
+    out = [()]
+    for j in free:
+        if reachable(model, pos, scans, last, j):
+            out += [(j, *g) for g in _growths(model, pos, scans, j, [k for k in free if k != j])]
+    return out
+
+
+def _valid(model, pos, scans, track):
+    return len(track) >= 2 and all(reachable(model, pos, scans, a, b) for a, b in itertools.pairwise(track))
+
+
+def _neighbours(model, pos, scans, hyp, move):
+    """The hypotheses one ``move`` leads to from ``hyp`` (a frozenset of tracks)."""
+    tracks = sorted(hyp)
+    free = sorted(set(range(len(scans))) - {j for tr in tracks for j in tr})
+    out = set()
+    for k, tr in enumerate(tracks):
+        rest = tracks[:k] + tracks[k + 1:]
+        if move == BIRTH:
+            for j in free:
+                out |= {frozenset([*tracks, (j, *g)]) for g in _growths(model, pos, scans, j,
+                                                                          [i for i in free if i != j]) if g}
+            break
+        if move == DEATH:
+            out.add(frozenset(rest))
+        elif move == SPLIT:
+            out |= {frozenset([*rest, tr[:r], tr[r:]]) for r in range(2, len(tr) - 1)}
+        elif move == REDUCTION:
+            out |= {frozenset([*rest, tr[:r]]) for r in range(2, len(tr))}
+        elif move == EXTENSION:
+            out |= {frozenset([*rest, tr + g]) for g in _growths(model, pos, scans, tr[-1], free) if g}
+        elif move == UPDATE:
+            for r in range(1, len(tr) + 1):
+                for g in _growths(model, pos, scans, tr[r - 1], sorted(free + list(tr[r:]))):
+                    if len(tr[:r] + g) >= 2 and tr[:r] + g != tr:
+                        out.add(frozenset([*rest, tr[:r] + g]))
+    if move == BIRTH and not tracks:
+        out |= {frozenset([(j, *g)]) for j in free for g in _growths(model, pos, scans, j,
+                                                                      [i for i in free if i != j]) if g}
+    for a, b in itertools.permutations(range(len(tracks)), 2):
+        rest = [tr for i, tr in enumerate(tracks) if i not in (a, b)]
+        ta, tb = tracks[a], tracks[b]
+        if move == MERGE and reachable(model, pos, scans, ta[-1], tb[0]):
+            out.add(frozenset([*rest, ta + tb]))
+        if move == SWITCH and a < b:
+            for c in range(int(scans.max())):
+                xa = tuple(j for j in ta if scans[j] <= c) + tuple(j for j in tb if scans[j] > c)
+                xb = tuple(j for j in tb if scans[j] <= c) + tuple(j for j in ta if scans[j] > c)
+                if _valid(model, pos, scans, xa) and _valid(model, pos, scans, xb) and {xa, xb} != {ta, tb}:
+                    out.add(frozenset([*rest, xa, xb]))
+    return out
+
+
+def _component(model, pos, scans, start, moves):
+    """The hypotheses the ``moves`` connect to ``start`` (breadth-first), in a fixed order."""
+    seen, todo = {start}, [start]
+    while todo:
+        hyp = todo.pop()
+        for move in moves:
+            for nxt in _neighbours(model, pos, scans, hyp, move) - seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return sorted(seen, key=sorted)
+
+
+# -- windows, one per move pair ------------------------------------------------------------
+
+
+def _window(groups, noise=0.3, seed=1):
+    """Reports on straight lines: ``groups`` of (start, velocity, scans, is_track); the starting
+    hypothesis holds the groups marked as tracks."""
+    rng = np.random.default_rng(seed)
+    pos, scans, start = [], [], []
+    for y0, v, sensed, is_track in groups:
+        ids = []
+        for t in sensed:
+            ids.append(len(pos))
+            pos.append(np.array(y0) + t * np.array(v) + rng.normal(0, noise, 2))
+            scans.append(t)
+        if is_track:
+            start.append(tuple(ids))
+    return np.array(pos), np.array(scans), frozenset(start)
+
+
+PAIR_MODEL = MCMCDAModel(scan_period_s=1.0, q_std=0.5, r_std=1.0, v0_std=1.0, p_d=0.7, p_z=0.3,
+                         birth_density=0.05, false_alarm_density=0.02, v_bar=3.0, d_bar=2, gamma=0.3)
+# two tracks of 6 and 5 reports, far apart: splits and merges of 4, 5 and 6 reports
+SPLIT_MERGE = _window([([0, 0], [1.5, 0], range(6), True), ([0, 20], [1.5, 0], range(5), True)])
+# a track's first two reports, three more of its target and a false alarm to extend through
+EXTEND = _window([([0, 0], [1.5, 0], range(2), True), ([0, 0], [1.5, 0], [2, 3, 4], False),
+                  ([3, 1.5], [0, 0], [2], False)])
+# two short crossing targets, 20 hypotheses in all: birth and death, and every move together
+SMALL = _window([([0, 0], [1.5, 0.6], range(3), False), ([0, 3], [1.5, -0.6], [0, 2], False)])
+# two crossing targets, one seen at every scan, one with gaps (several cuts give one switch)
+CROSSING = _window([([0, 0], [1.5, 0.6], range(6), True), ([0, 3], [1.5, -0.6], [0, 1, 3, 5], True)])
+
+PAIRS = {
+    "birth-death": (PAIR_MODEL, SMALL, (BIRTH, DEATH)),
+    "split-merge": (PAIR_MODEL, SPLIT_MERGE, (SPLIT, MERGE)),
+    "extension-reduction": (PAIR_MODEL, EXTEND, (EXTENSION, REDUCTION)),
+    "update": (PAIR_MODEL, EXTEND, (UPDATE,)),
+    "switch": (PAIR_MODEL, CROSSING, (SWITCH,)),
+    "all": (PAIR_MODEL, SMALL, tuple(range(8))),
+}
+STEPS = 100  # per chain
+
+
+def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS):
+    """(p-value, cells, chains, smallest expected count) of the chi-square test of the module
+    docstring for the chain of ``moves`` started at exact draws of the restricted posterior."""
+    T = int(scans.max()) + 1
+    hyps = _component(model, pos, scans, start, moves)
+    logp = np.array([_oracle_log_posterior(model, pos, scans, T, h) for h in hyps])
     prob = np.exp(logp - logp.max())
     prob /= prob.sum()
-    index = {_canonical(h, len(SCANS)): k for k, h in enumerate(hyps)}
-    result = run_chain(MODEL, POS, SCANS, T, 400_000, np.random.default_rng(7), record=True)
-    visited = np.array([index[tuple(v)] for v in result.visits[1000::40]])  # KeyError: an invalid state
-    n = len(visited)
-    counts = np.bincount(visited, minlength=len(hyps))
+    n = int(math.ceil(20 / prob.min()))
+    index = {h: k for k, h in enumerate(hyps)}
+    rng = np.random.default_rng(seed)
+    counts = np.zeros(len(hyps), dtype=np.int64)
+    for k in rng.choice(len(hyps), size=n, p=prob):
+        end = run_chain(model, pos, scans, T, steps, rng, init=_rows(hyps[k], scans, T), moves=moves).final
+        counts[index[frozenset(tuple(int(j) for j in row[row >= 0]) for row in end)]] += 1  # KeyError: left
     expected = prob * n
-    big = expected >= 5
-    obs = np.r_[counts[big], counts[~big].sum()]
-    exp = np.r_[expected[big], expected[~big].sum()]
-    chi2 = ((obs - exp) ** 2 / exp).sum()
-    p_value = stats.chi2.sf(chi2, len(obs) - 1)
-    assert p_value > 1e-3, (chi2, len(obs), p_value)
-    assert all(result.accepted > 0), result.accepted  # every move type contributes
-    # the MAP found is the enumerated maximum
-    assert result.log_posterior == pytest.approx(logp.max(), abs=1e-9)
+    chi2 = ((counts - expected) ** 2 / expected).sum()
+    return stats.chi2.sf(chi2, len(hyps) - 1), len(hyps), n, expected.min()
 
 
-def test_chi_square_detects_a_wrong_posterior():
-    """The same statistic rejects the chain's frequencies against a perturbed posterior."""
-    hyps = _hypotheses(MODEL, POS, SCANS)
-    other = MCMCDAModel(**{**MODEL.__dict__, "p_d": 0.5})
-    logp = np.array([_oracle_log_posterior(other, POS, SCANS, T, h) for h in hyps])
-    prob = np.exp(logp - logp.max())
-    prob /= prob.sum()
-    index = {_canonical(h, len(SCANS)): k for k, h in enumerate(hyps)}
-    result = run_chain(MODEL, POS, SCANS, T, 400_000, np.random.default_rng(7), record=True)
-    visited = np.array([index[tuple(v)] for v in result.visits[1000::40]])
-    counts = np.bincount(visited, minlength=len(hyps))
-    expected = prob * len(visited)
-    big = expected >= 5
-    obs = np.r_[counts[big], counts[~big].sum()]
-    exp = np.r_[expected[big], expected[~big].sum()]
-    assert stats.chi2.sf(((obs - exp) ** 2 / exp).sum(), len(obs) - 1) < 1e-6
+@pytest.mark.parametrize("pair", PAIRS)
+def test_each_move_pair_keeps_the_exact_posterior(pair):
+    """See the module docstring; every cell expects at least 20 counts, no pooling."""
+    model, (pos, scans, start), moves = PAIRS[pair]
+    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves)
+    assert cells >= 11 and least >= 20
+    assert p_value > 1e-3, (pair, p_value, cells, n)
+
+
+#: mutant -> (file under src/pegsn, the line as it is, the line as the mutant has it, the pair
+#: whose test must fail)
+MUTANTS = {
+    "switch reverse without xi": ("tracking/mcmcda.py",
+                                  "log_rev = _log_xi(K2, SWITCH) + math.log(2.0 / (K2 * (K2 - 1)))",
+                                  "log_rev = math.log(2.0 / (K2 * (K2 - 1)))", "switch"),
+    "merge reverse log(n - 2)": ("tracking/mcmcda.py",
+                                 "log_rev = _log_xi(K2, SPLIT) - math.log(K2) - math.log(n - 3)",
+                                 "log_rev = _log_xi(K2, SPLIT) - math.log(K2) - math.log(n - 2)",
+                                 "split-merge"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.environ.get("PEGSN_MUTANTS"), reason="mutant runs compile the chain anew "
+                    "(about a minute each); set PEGSN_MUTANTS=1")
+@pytest.mark.parametrize("mutant", MUTANTS)
+def test_mutant_fails_its_move_pair_test(mutant, tmp_path):
+    """The pair test on a copy of the package with the mutant planted must fail."""
+    path, line, planted, pair = MUTANTS[mutant]
+    src = Path(__file__).resolve().parents[2] / "src"
+    shutil.copytree(src / "pegsn", tmp_path / "pegsn", ignore=shutil.ignore_patterns("__pycache__"))
+    target = tmp_path / "pegsn" / path
+    text = target.read_text()
+    assert text.count(line) == 1, f"{mutant}: the line to mutate is not in {path} any more"
+    target.write_text(text.replace(line, planted))
+    env = {**os.environ, "PYTHONPATH": str(tmp_path), "PEGSN_MUTANTS": ""}
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-x",
+                          f"{__file__}::test_each_move_pair_keeps_the_exact_posterior[{pair}]"],
+                         env=env, capture_output=True, text=True, timeout=900)
+    assert run.returncode == 1 and "assert p_value > 1e-3" in run.stdout, run.stdout[-3000:]
 
 
 def test_same_seed_same_result_and_valid_map():

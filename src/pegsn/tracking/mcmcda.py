@@ -115,6 +115,7 @@ class ChainResult:
     accepted : (8,) accepted proposals per move type; proposed : (8,) proposals per type
     visits : (n_samples, N) int16 canonical hypothesis after each step (each report's label is
         the index of its track's first report, -1 a false alarm), only when recorded
+    final : (K', T) the chain's last state
     """
 
     tracks: np.ndarray
@@ -122,6 +123,7 @@ class ChainResult:
     accepted: np.ndarray
     proposed: np.ndarray
     visits: np.ndarray | None
+    final: np.ndarray
 
 
 # -- the posterior ------------------------------------------------------------------------
@@ -502,7 +504,7 @@ def _draw_move(K):
 
 
 @njit(cache=True)
-def _chain(pos, scans, T, par, d_bar, tr, ntr, n_samples, seed, record):
+def _chain(pos, scans, T, par, d_bar, tr, ntr, n_samples, seed, record, allowed):
     N = len(scans)
     v_bar, gamma = par[10], par[11]
     zeta = par[12:12 + d_bar]
@@ -541,7 +543,9 @@ def _chain(pos, scans, T, par, d_bar, tr, ntr, n_samples, seed, record):
         n_rem = 0
         n_new = 0
         ok = True
-        if move == BIRTH:
+        if not allowed[move]:  # a move type left out (the tests of one move pair): stay
+            ok = False
+        elif move == BIRTH:
             n_free = 0
             for j in range(N):
                 if owner[j] < 0:
@@ -718,7 +722,7 @@ def _chain(pos, scans, T, par, d_bar, tr, ntr, n_samples, seed, record):
             else:
                 routes = _switch_routes(new_rows[0], new_rows[1], old_rows[0], old_rows[1], T, pos, scans,
                                         v_bar, d_bar)
-                log_rev = math.log(2.0 / (K2 * (K2 - 1))) + math.log(routes / (T - 1))
+                log_rev = _log_xi(K2, SWITCH) + math.log(2.0 / (K2 * (K2 - 1))) + math.log(routes / (T - 1))
             log_alpha = delta + log_rev - log_fwd
             if log_alpha >= 0 or np.random.random() < math.exp(log_alpha):
                 accepted[move] += 1
@@ -740,7 +744,7 @@ def _chain(pos, scans, T, par, d_bar, tr, ntr, n_samples, seed, record):
                         if lead < 0:
                             lead = tr[k, t]
                         visits[it, tr[k, t]] = lead
-    return best, best_lp, accepted, proposed, visits
+    return best, best_lp, accepted, proposed, visits, tr[:ntr].copy()
 
 
 def run_chain(
@@ -752,13 +756,17 @@ def run_chain(
     rng: np.random.Generator,
     init: np.ndarray | None = None,
     record: bool = False,
+    moves: tuple[int, ...] = tuple(range(8)),
 ) -> ChainResult:
     """Run the MCMCDA chain on one window and return its MAP hypothesis.
 
     pos : (N, 2) [m]; scans : (N,) int in 0..n_scans-1; init : (K, n_scans) starting tracks
     (valid ones: at least two reports, consecutive ones reachable; default: no tracks);
     n_samples : chain steps; rng : the source of the chain's seed (same seed, same result);
-    record : keep the canonical hypothesis after every step (for tests on small windows).
+    record : keep the canonical hypothesis after every step (for tests on small windows);
+    moves : the move types used; a step that draws another type stays where it is (the move
+    type is still drawn from the full distribution, so a chain of one move pair is the full
+    chain with the other moves rejected, and keeps the posterior invariant on its own).
     """
     pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
     scans = np.ascontiguousarray(scans, dtype=np.int64)
@@ -771,12 +779,14 @@ def run_chain(
         tr[: len(init)] = init
         ntr = len(init)
     if n_scans < 2:
-        return ChainResult(tr[:0], N * model.vector()[9], np.zeros(8, int), np.zeros(8, int), None)
+        return ChainResult(tr[:0], N * model.vector()[9], np.zeros(8, int), np.zeros(8, int), None, tr[:0])
     seed = int(rng.integers(0, 2**31 - 1))
-    best, best_lp, accepted, proposed, visits = _chain(
-        pos, scans, n_scans, model.vector(), model.d_bar, tr, ntr, n_samples, seed, record
+    allowed = np.zeros(8, dtype=np.bool_)
+    allowed[list(moves)] = True
+    best, best_lp, accepted, proposed, visits, final = _chain(
+        pos, scans, n_scans, model.vector(), model.d_bar, tr, ntr, n_samples, seed, record, allowed
     )
-    return ChainResult(best, float(best_lp), accepted, proposed, visits if record else None)
+    return ChainResult(best, float(best_lp), accepted, proposed, visits if record else None, final)
 
 
 def log_posterior(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int,
