@@ -11,14 +11,11 @@ from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
 
-from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from pegsn import config as configuration
 from pegsn.errors import PegsnError
-
-stderr = Console(stderr=True)
-
+from pegsn.progress import scan_progress, stderr
 
 #: Written into every output folder, so that a later run may replace that folder and no other.
 MARKER = ".pegsn-output"
@@ -49,18 +46,6 @@ def staged_output(out: Path):
     scratch.rename(out)
 
 
-@contextmanager
-def scan_progress(total_s: float, quiet: bool):
-    """A rich progress bar over simulated time on stderr; yields the ``on_scan(t)`` callback."""
-    if quiet:
-        yield None
-        return
-    columns = (TextColumn("game"), BarColumn(), TextColumn("t = {task.completed:.0f} s"), TimeElapsedColumn())
-    with Progress(*columns, console=stderr, transient=True) as progress:
-        task = progress.add_task("game", total=total_s)
-        yield lambda t: progress.update(task, completed=t)
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from pegsn.sim import run
     from pegsn.viz.animate import animate_game, movie_writer
@@ -68,11 +53,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     from pegsn.viz.replay import write_replay
     from pegsn.viz.report import write_report
 
-    config = configuration.load(args.config, args.set, args.seed)
+    config = configuration.load(args.config, args.set, args.seed, force=args.force)
     if args.animate:
         movie_writer(args.animate)
     out = Path(args.out) if args.out else Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}"
     check_output(out)
+    # A bare file name goes into the output folder; a path with a folder goes where it says.
+    movie = Path(args.animate) if args.animate else None
+    beside = movie is not None and movie.parent != Path(".")
+    if beside and movie.is_dir():
+        raise PegsnError(f"--animate {movie}: is a folder; name a file ending in .gif or .mp4")
     with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
         result = run(config, on_scan=on_scan)
     summary = result.summary()
@@ -82,17 +72,33 @@ def cmd_run(args: argparse.Namespace) -> int:
         (folder / "config.toml").write_text(config.to_toml())
         files = [plot_game(result, folder / "game.png", **extent).name,
                  write_replay(result, folder / "replay.html", **extent).name]
-        if args.animate:
-            files.append(animate_game(result, folder / Path(args.animate).name, **extent).name)
+        if movie is not None and not beside:
+            files.append(animate_game(result, folder / movie.name, **extent).name)
         write_report(summary, config, folder, files)
+    closing = f"results in {out}/ ({', '.join(['summary.json', 'config.toml', 'report.md', *files])})"
+    if beside:
+        closing += f"; animation {_write_beside(movie, lambda path: animate_game(result, path, **extent))}"
     if args.json:
         print(json.dumps(summary))
     else:
         done = summary["time_to_capture_all"]
         stderr.print(f"{summary['captured']}/{summary['evaders']} evaders captured"
                      + (f", all by t = {done:.1f} s" if done is not None else "")
-                     + f"; results in {out}/ (summary.json, config.toml, report.md, game.png, replay.html)")
+                     + f"; {closing}", markup=False, soft_wrap=True)
     return 0
+
+
+def _write_beside(path: Path, write: Callable[[Path], Path]) -> Path:
+    """Write a file outside the output folder through a temporary name, so nothing is half-written."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    scratch = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        write(scratch)
+    except BaseException:
+        scratch.unlink(missing_ok=True)
+        raise
+    scratch.replace(path)
+    return path
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
@@ -111,7 +117,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from pegsn.experiments.sweep import load_sweep, run_sweep
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, force=args.force)
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / Path(args.sweep).stem
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                         progress=not args.quiet)
@@ -178,6 +184,11 @@ def _configuration_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override one configuration value (repeatable)")
 
 
+def _force_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="play a game above the memory and work caps of pegsn.config.estimate")
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage mistake is one line and exit status 2, like every other user error."""
 
@@ -194,8 +205,10 @@ def parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--out", help="output folder (default runs/seed<N>-<config hash>)")
     run_parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _force_argument(run_parser)
     run_parser.add_argument("--animate", nargs="?", const="game.gif", metavar="FILE",
-                            help="also write an animation into the output folder (.gif, or .mp4 with ffmpeg)")
+                            help="also write an animation (.gif, or .mp4 with ffmpeg): a bare name goes into "
+                            "the output folder, a path where it says (default game.gif)")
     run_parser.set_defaults(handler=cmd_run)
     figure_parser = commands.add_parser("figure", help="reproduce one of the paper's figures")
     figure_parser.add_argument("name", help="fig4, fig5, fig6, assignment-ratio, swap, cross3 or ring")
@@ -210,6 +223,7 @@ def parser() -> argparse.ArgumentParser:
     sweep_parser.add_argument("--out", help="output folder (default runs/sweeps/<sweep file name>)")
     sweep_parser.add_argument("--resume", action="store_true", help="skip the games already in the results")
     sweep_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _force_argument(sweep_parser)
     sweep_parser.set_defaults(handler=cmd_sweep)
     report_parser = commands.add_parser("report", help="tables, paired differences and plots of a sweep")
     report_parser.add_argument("results", help="a sweep's results.parquet")
