@@ -66,7 +66,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
         result = run(config, on_scan=on_scan)
     summary = result.summary()
-    extent = {"width": config.region.width, "height": config.region.height}
+    extent = {"width": config.region.width, "height": config.region.height,
+              "obstacles": config.following.obstacles}
     with staged_output(out) as folder:
         (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (folder / "config.toml").write_text(config.to_toml())

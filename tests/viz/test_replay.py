@@ -1,6 +1,7 @@
 """The HTML replay: its data match the run, and in headless Chromium it loads cleanly and plays."""
 
 import json
+import os
 import re
 import shutil
 
@@ -11,8 +12,9 @@ from pegsn import config
 from pegsn.sim import run
 from pegsn.viz.replay import replay_data, write_replay
 
+SCREENSHOT = os.environ.get("PEGSN_REPLAY_SCREENSHOT")  # a PNG path: save the page at the game's end to look at
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-EXTENT = {"width": 100.0, "height": 100.0}
+EXTENT = {"width": 100.0, "height": 100.0, "obstacles": [(50.0, 50.0, 4.0)]}
 
 
 @pytest.fixture(scope="module")
@@ -27,6 +29,9 @@ def test_data_hold_one_frame_per_scan_and_no_nan(result):
     assert sum(c["t"] <= data["frames"][-1]["t"] for c in data["captures"]) == result.captured == result.evaders
     assert len(data["nodes"]) == len(result.nodes)
     assert "NaN" not in json.dumps(data)
+    assert data["obstacles"] == [[50.0, 50.0, 4.0]]
+    assert len(data["reports"]) == len(result.history.report_t)
+    assert sum(r[3] for r in data["reports"]) == int(result.history.report_false.sum()) > 0  # false alarms kept apart
     k = len(data["frames"]) // 2
     np.testing.assert_allclose(data["frames"][k]["pursuers"], result.history.pursuer_position[k], atol=0.01)
 
@@ -61,7 +66,20 @@ def test_page_in_headless_chromium(result, tmp_path):
         last = page.locator("#frame").inner_text()
         assert f"t = {result.duration_s:.1f} s" in last  # the game's end, between scans here
         assert f"captured {result.captured}" in last and result.captured == result.evaders
-        assert page.locator("canvas").screenshot() != before
+        full = page.locator("canvas").screenshot()
+        assert full != before
+        for layer in ("tracks", "trails", "detections", "false", "obstacles"):  # each toggle redraws the scene
+            page.locator(f"#layer-{layer}").uncheck()
+            assert page.evaluate(f"window.replay.layers[{layer!r}]") is False
+        assert page.locator("canvas").screenshot() != full
+        for layer in ("tracks", "trails", "detections", "false", "obstacles"):
+            page.locator(f"#layer-{layer}").check()
+        assert page.locator("canvas").screenshot() == full
+        assert "false alarms" in page.locator("#legend").inner_text()
+        if SCREENSHOT:  # the game's end, then a frame in the middle of the chase
+            page.screenshot(path=SCREENSHOT.replace(".png", "-end.png"), full_page=True)
+            page.locator("#slider").fill(str(frames // 2))
+            page.screenshot(path=SCREENSHOT.replace(".png", "-middle.png"), full_page=True)
         page.locator("#slider").fill("0")
         page.locator("#play").click()
         page.wait_for_function("window.replay.frame >= 3", timeout=5000)

@@ -1,10 +1,11 @@
-"""An animation of a game, one frame per scan, through matplotlib's movie writers.
+"""An animation of a game, one frame per scan and one at its end, through matplotlib's movie writers.
 
 ``.gif`` uses Pillow (always present with matplotlib); ``.mp4`` needs ffmpeg on the PATH.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -16,6 +17,7 @@ from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter  # no
 
 from pegsn.errors import PegsnError  # noqa: E402
 from pegsn.sim.result import GameResult  # noqa: E402
+from pegsn.viz.plot import draw_obstacles  # noqa: E402
 
 WRITERS = {".gif": PillowWriter, ".mp4": FFMpegWriter}
 
@@ -30,13 +32,16 @@ def movie_writer(name: str) -> type:
     return writer_class
 
 
-def animate_game(result: GameResult, path: str | Path, *, width: float, height: float, fps: int = 10) -> Path:
-    """Write the game as a movie; the format follows the suffix of ``path`` (.gif or .mp4)."""
+def animate_game(result: GameResult, path: str | Path, *, width: float, height: float,
+                 obstacles: Sequence[tuple[float, float, float]] = (), fps: int = 10) -> Path:
+    """Write the game as a movie, a frame per scan and one at the game's end; the format follows
+    the suffix of ``path`` (.gif or .mp4)."""
     path = Path(path)
     writer_class = movie_writer(path.name)
     history = result.history.with_end()
     fig, ax = plt.subplots(figsize=(6, 6))
     ax.set(xlim=(0, width), ylim=(0, height), aspect="equal", xlabel="x [m]", ylabel="y [m]")
+    draw_obstacles(ax, obstacles)
     ax.scatter(*result.nodes.T, s=3, facecolors="none", edgecolors="0.8", linewidths=0.5)
     evaders = ax.scatter([], [], s=80, facecolors="none", edgecolors="tab:red", linewidths=1.5, label="evaders")
     tracks = ax.scatter([], [], s=12, color="tab:orange", label="tracks")

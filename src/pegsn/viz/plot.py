@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -13,10 +14,19 @@ import numpy as np  # noqa: E402
 from pegsn.sim.result import GameResult  # noqa: E402
 
 
-def plot_game(result: GameResult, path: str | Path, *, width: float, height: float) -> Path:
-    """Save the x-y picture of a game: network, true evader paths, tracks, pursuers, captures."""
+def draw_obstacles(ax, obstacles: Sequence[tuple[float, float, float]]) -> None:
+    """Static circular obstacles (x, y, radius) [m] as grey discs, labelled once in the legend."""
+    for n, (x, y, radius) in enumerate(obstacles):
+        ax.add_patch(plt.Circle((x, y), radius, facecolor="0.8", edgecolor="0.45", zorder=1,
+                                label="obstacles" if n == 0 else None))
+
+
+def plot_game(result: GameResult, path: str | Path, *, width: float, height: float,
+              obstacles: Sequence[tuple[float, float, float]] = ()) -> Path:
+    """Save the x-y picture of a game: network, obstacles, true evader paths, tracks, pursuers, captures."""
     history = result.history.with_end()
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    draw_obstacles(ax, obstacles)
     ax.scatter(*result.nodes.T, s=4, facecolors="none", edgecolors="0.75", linewidths=0.5, label="sensor nodes")
     ax.scatter(*result.nodes[result.supernodes].T, s=40, marker="^", color="0.45", label="supernodes")
     false = history.report_false
