@@ -9,7 +9,7 @@ bottleneck's, bottleneck's last capture at least 10% before greedy's, and the pu
 greedy's first capture sent elsewhere by the bottleneck assignment. The assignment is made once
 at t = 0 and flown with the feedback (12) (:func:`pegsn.experiments.assignment_ratio.chase`).
 Four snapshots as in the paper: the start, greedy's first capture, bottleneck's last capture,
-and greedy's last capture.
+and greedy's last capture; one row per policy, each pursuer in its own colour in both rows.
 """
 
 from __future__ import annotations
@@ -47,43 +47,37 @@ def pick_instance(seed: int, setup: ChaseSetup = SETUP) -> dict:
 
 
 def make(out: Path, seed: int) -> list[Path]:
+    """Write ``fig5.png`` (a row of snapshots per policy) and ``fig5.json`` (the instance and its times)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    from pegsn.viz.plot import pursuer_colour
 
     inst = pick_instance(seed)
-    paths = {}
-    for name in ("greedy", "bottleneck"):
-        _, path_p, path_e = chase(SETUP, inst["pursuers"][None], inst["evaders"][None], inst["targets"][name][None],
-                                  record=True)
-        paths[name] = (path_p[:, 0], path_e[:, 0])
     g, o = inst["caught"]["greedy"], inst["caught"]["bottleneck"]
     times = [0.0, float(g.min()), float(o.max()), float(g.max())]
-    fig, axes = plt.subplots(2, 2, figsize=(9, 9))
-    colours = ["tab:blue", "tab:orange", "tab:green"]
-    for ax, t in zip(axes.ravel(), times):
-        k = int(round(t / SETUP.dt_s))
-        path_e = paths["greedy"][1]
-        for j in range(3):
-            ax.plot(path_e[: k + 1, j, 0], path_e[: k + 1, j, 1], color=colours[j], lw=0.8)
-            ax.plot(*path_e[k, j], "o", mfc="none", color=colours[j], ms=10)
-        for name, marker in (("greedy", "D"), ("bottleneck", "s")):
-            path_p = paths[name][0]
-            caught = inst["caught"][name]
-            for i in range(3):
-                j = inst["targets"][name][i]
-                style = "--" if name == "greedy" else "-"
-                ax.plot(path_p[: k + 1, i, 0], path_p[: k + 1, i, 1], style, color=colours[j], lw=0.8)
-                ax.plot(*path_p[k, i], marker, color=colours[j], mfc=colours[j] if caught[j] <= t else "none")
-        n_g, n_o = int((g <= t + 1e-9).sum()), int((o <= t + 1e-9).sum())
-        ax.set_title(f"t = {t:.1f} s: captured greedy {n_g}/3, bottleneck {n_o}/3", fontsize=9)
-        ax.set_xlim(-10, SETUP.width + 10)
-        ax.set_ylim(-10, SETUP.height + 10)
-        ax.set_aspect("equal")
-    fig.suptitle("Fig. 5: evaders (circles), greedy (diamonds, dashed), bottleneck (squares, solid); "
-                 "filled: captured", fontsize=9)
-    fig.tight_layout()
+    fig = plt.figure(figsize=(13, 7.6))
+    rows = fig.subfigures(2, 1)
+    for row, name in zip(rows, ("greedy", "bottleneck")):
+        _, path_p, path_e = chase(SETUP, inst["pursuers"][None], inst["evaders"][None], inst["targets"][name][None],
+                                  record=True)
+        caught, target = inst["caught"][name], inst["targets"][name]
+        row.suptitle(f"{name}: pursuer -> evader {', '.join(f'P{i + 1}->E{j + 1}' for i, j in enumerate(target))}; "
+                     f"captures at {', '.join(f'{c:.1f}' for c in np.sort(caught))} s, all by {caught.max():.1f} s",
+                     fontsize=10, fontweight="bold")
+        for ax, t in zip(row.subplots(1, 4), times):
+            _snapshot(ax, path_p[:, 0], path_e[:, 0], caught, target, t, pursuer_colour)
+        row.axes[0].set_ylabel("y [m]")
+    handles = [Line2D([], [], marker="s", ls="-", color=pursuer_colour(i), label=f"pursuer P{i + 1} and its path")
+               for i in range(3)] + [
+        Line2D([], [], marker="o", mfc="none", ls="-", color="0.35", label="evader (straight line, 0.2-0.6 m/s)"),
+        Line2D([], [], marker="X", ls="none", color="black", label="evader captured"),
+        Line2D([], [], ls=":", color="0.3", label="pursuer -> the evader it is assigned")]
+    fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=8, frameon=False)
+    fig.subplots_adjust(bottom=0.08)
     png, js = out / "fig5.png", out / "fig5.json"
     fig.savefig(png, dpi=120)
     plt.close(fig)
@@ -95,3 +89,25 @@ def make(out: Path, seed: int) -> list[Path]:
         "snapshot_times": times,
     }, indent=2))
     return [png, js]
+
+
+def _snapshot(ax, path_p: np.ndarray, path_e: np.ndarray, caught: np.ndarray, target: np.ndarray, t: float,
+              colour) -> None:
+    """One panel at time ``t`` [s]: paths so far (S, 3, 2), pursuers, evaders, assignments, captures."""
+    k = int(round(t / SETUP.dt_s))
+    for j in range(3):
+        ax.plot(*path_e[: k + 1, j].T, color="0.55", lw=0.9)
+        if caught[j] <= t + 1e-9:
+            ax.plot(*path_e[int(round(caught[j] / SETUP.dt_s)), j], "X", color="black", ms=9)
+        else:
+            ax.plot(*path_e[k, j], "o", mfc="none", color="0.35", ms=9)
+        ax.annotate(f"E{j + 1}", path_e[k, j], xytext=(6, -10), textcoords="offset points", fontsize=8)
+    for i in range(3):
+        ax.plot(*path_p[: k + 1, i].T, color=colour(i), lw=1.2)
+        ax.plot(*path_p[k, i], "s", color=colour(i), ms=7, mec="black", mew=0.5)
+        j = target[i]
+        if caught[j] > t + 1e-9:
+            ax.plot(*np.stack([path_p[k, i], path_e[k, j]]).T, ":", color=colour(i), lw=1.0)
+    ax.set_title(f"t = {t:.1f} s: {int((caught <= t + 1e-9).sum())}/3 captured", fontsize=9)
+    ax.set(xlim=(-10, SETUP.width + 10), ylim=(-10, SETUP.height + 10), aspect="equal", xlabel="x [m]")
+    ax.tick_params(labelsize=7)

@@ -14,6 +14,11 @@ import numpy as np  # noqa: E402
 from pegsn.sim.result import GameResult  # noqa: E402
 
 
+def pursuer_colour(i: int):
+    """Pursuer ``i``'s colour, the same in every panel and every policy of a figure (tab10, then tab20)."""
+    return plt.get_cmap("tab10")(i % 10) if i < 10 else plt.get_cmap("tab20")(i % 20)
+
+
 def draw_obstacles(ax, obstacles: Sequence[tuple[float, float, float]]) -> None:
     """Static circular obstacles (x, y, radius) [m] as grey discs, labelled once in the legend."""
     for n, (x, y, radius) in enumerate(obstacles):
