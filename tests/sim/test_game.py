@@ -1,5 +1,7 @@
 """The whole loop on small scenarios: capture, determinism, clocks."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -55,3 +57,17 @@ def test_no_evaders_no_captures():
     summary = run(config.load(overrides=["evaders.count=0", "sim.duration_s=5"])).summary()
     assert summary["captured"] == 0 and summary["time_to_capture_all"] is None and not summary["all_captured"]
     assert len(run(config.load(overrides=["evaders.count=0"])).history.t) == 1  # the first scan is kept
+
+
+def test_results_are_bit_identical_to_the_recorded_games():
+    """Every summary, capture list and history array of the recorded games (``game_fixture.py``: the
+    default game on 20 seeds, greedy assignment, smart evaders, a lossy delayed link) is reproduced
+    exactly. A change of any number of any game fails this (tried: ``captures_at``'s radius 2.0 -> 2.01)."""
+    from game_fixture import CASES, FIXTURE, fingerprint
+
+    recorded = json.loads(FIXTURE.read_text())
+    assert set(recorded) == set(CASES)
+    for name, (overrides, seeds) in CASES.items():
+        for seed in seeds:
+            assert fingerprint(run(config.load(overrides=overrides, seed=seed))) == recorded[name][str(seed)], \
+                f"{name}, seed {seed}"
