@@ -74,7 +74,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}"
     check_output(out)
     with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
-        result = run(config, on_scan=on_scan)
+        result = run(config, on_scan=None if on_scan is None else lambda game: on_scan(game.t))
     summary = result.summary()
     extent = {"width": config.region.width, "height": config.region.height}
     with staged_output(out) as folder:

@@ -12,13 +12,14 @@ from pegsn.tracking.base import Track
 class FixedTracker:
     """A fake tracker that always returns the same tracks."""
 
-    dropped_stale = 0
-
     def __init__(self, tracks):
         self.tracks = tracks
 
     def update(self, t, reports):
         return self.tracks
+
+    def diagnostics(self):
+        return {"dropped_reports": 0}
 
 
 def _tracks(positions):

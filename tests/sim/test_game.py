@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from pegsn import config
-from pegsn.sim import run
+from pegsn.assignment import greedy
+from pegsn.sim import Game, run
 from pegsn.sim.game import captures_at, component_rngs
 
 SMALL = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
@@ -71,3 +72,63 @@ def test_results_are_bit_identical_to_the_recorded_games():
         for seed in seeds:
             assert fingerprint(run(config.load(overrides=overrides, seed=seed))) == recorded[name][str(seed)], \
                 f"{name}, seed {seed}"
+
+
+def _without_wall_time(result):
+    summary = result.summary()
+    summary.pop("wall_time_s")
+    return summary
+
+
+def test_a_game_stepped_scan_by_scan_is_the_game_run_plays_and_reset_replays_it():
+    cfg = config.load(overrides=SMALL + ["sim.duration_s=30"], seed=3)
+    game = Game(config.load(overrides=SMALL + ["sim.duration_s=30"], seed=0))
+    first = game.reset(seed=3)
+    assert first.t == 0.0 and first.tracks == [] and first.assignment.tolist() == [-1, -1]
+    scans = 0
+    while not game.done:
+        game.step_scan()
+        scans += 1
+        assert game.done or game.scan_due
+        view = game.observe()
+        assert view.t == pytest.approx(scans * cfg.sim.scan_period_s) or game.done
+    assert _without_wall_time(game.result()) == _without_wall_time(run(cfg))
+    game.reset()
+    while not game.done:
+        game.step()
+    assert _without_wall_time(game.result()) == _without_wall_time(run(cfg))
+    with pytest.raises(RuntimeError, match="game is over"):
+        game.step()
+
+
+def test_observe_is_the_base_stations_view_and_truth_the_evaders():
+    game = Game(config.load(overrides=SMALL, seed=1))
+    for _ in range(8):
+        game.step_scan()
+    view, truth = game.observe(), game.truth()
+    assert {"evaders", "alive", "captured_at"}.isdisjoint(vars(view))  # no field of the truth
+    assert view.tracks == game.station.tracks and view.pursuers.shape == (2, 4)
+    assert np.all(view.energy_left <= game.config.pursuers.mass ** 2 * game.config.pursuers.energy_budget)
+    assert truth.evaders.shape == (2, 4) and truth.alive.all() and np.isnan(truth.captured_at).all()
+    truth.evaders[:] = 0.0  # a copy: the game is not changed through it
+    assert np.all(game.evaders.state != 0.0)
+
+
+def test_on_scan_receives_the_game_at_every_scan():
+    times = []
+    result = run(config.load(overrides=SMALL + ["sim.duration_s=5"]), on_scan=lambda game: times.append(game.t))
+    assert times == pytest.approx(result.history.t.tolist()) and len(times) == 5
+
+
+def test_a_layer_given_as_an_instance_replaces_the_configured_one():
+    """``assignment=greedy`` plays exactly the game of ``assignment.method = "greedy"``, and an
+    outside acceleration (``step(u)``) replaces the followers' where it is finite."""
+    small = SMALL + ["sim.duration_s=20"]
+    by_name = run(config.load(overrides=small + ["assignment.method=greedy"], seed=2))
+    by_instance = run(config.load(overrides=small, seed=2), assignment=greedy)
+    assert _without_wall_time(by_name) == _without_wall_time(by_instance)
+    with pytest.raises(TypeError, match="unknown layer 'tracker'"):
+        Game(config.load(overrides=small), tracker=object())
+    game = Game(config.load(overrides=small + ["pursuers.model=double-integrator"], seed=2))
+    game.step(np.array([[0.5, 0.0], [np.nan, np.nan]]))
+    assert game.pursuers.state[0, 2:].tolist() == pytest.approx([0.05, 0.0])

@@ -1,6 +1,6 @@
-"""The simulation: the loop that runs every layer on its clock and returns a result."""
+"""The simulation: :class:`Game`, the loop that runs every layer on its clock, and :func:`run` over it."""
 
-from pegsn.sim.game import run
+from pegsn.sim.game import Game, Observation, Truth, run
 from pegsn.sim.result import GameResult, History
 
-__all__ = ["GameResult", "History", "run"]
+__all__ = ["Game", "GameResult", "History", "Observation", "Truth", "run"]

@@ -99,6 +99,11 @@ class BaseStation:
         standby[idle] = points[send_to_standby(pursuers[idle], points, self.u_max)]
         return standby
 
+    def diagnostics(self) -> dict[str, int]:
+        """The tracker's counters (:meth:`~pegsn.tracking.base.Tracker.diagnostics`) and ``reassignments``,
+        the pursuers switched off a still-tracked evader (:class:`~pegsn.assignment.dynamic.AssignmentKeeper`)."""
+        return {**self.tracker.diagnostics(), "reassignments": self.keeper.reassignments}
+
     def retire(self, track_id: int, t: float) -> None:
         """A pursuer reports that it collected the evader of track ``track_id`` (-1: none) at ``t``."""
         if track_id >= 0:

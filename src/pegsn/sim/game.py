@@ -1,16 +1,24 @@
-"""The game loop: truth, network, base station and pursuers, each on its own clock.
+"""The game: truth, network, base station and pursuers, each on its own clock, in one loop.
 
-Physics and the pursuers' followers tick every ``sim.dt_s``; sensing, transport slots
-and the base station tick every ``sim.scan_period_s``. Reports reach the base station
-only once their arrival time has come. Randomness comes from one ``SeedSequence`` per
-game, spawned per component, so two games that differ only in one layer's algorithm
-see the same network, the same evader paths and the same pursuer starts.
+:class:`Game` owns the loop's state and plays it a control step at a time: physics and the
+pursuers' followers tick every ``sim.dt_s``; sensing, transport slots and the base station
+tick every ``sim.scan_period_s``. Reports reach the base station through a
+:class:`~pegsn.sim.link.ReportChannel` once their arrival time has come; references reach the
+pursuers through a :class:`~pegsn.sim.link.CommandLink`. Observers (the recorder of the
+history, progress bars) are told of every scan and step. :func:`run` is the loop over a game.
+
+Randomness comes from one ``SeedSequence`` per game, spawned per component, so two games that
+differ only in one layer's algorithm see the same network, the same evader paths and the same
+pursuer starts.
 """
 
 from __future__ import annotations
 
+import copy
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 from scipy.spatial.distance import pdist
@@ -25,9 +33,10 @@ from pegsn.network.base import Reports
 from pegsn.planning import make_planner
 from pegsn.planning.base import References
 from pegsn.sim.base_station import BaseStation
-from pegsn.sim.link import CommandLink
+from pegsn.sim.link import CommandLink, ReportChannel
 from pegsn.sim.result import GameResult, History
 from pegsn.tracking import make_tracker
+from pegsn.tracking.base import Track
 from pegsn.tracking.metrics import gospa
 
 STREAMS = ("deployment", "evaders", "evader_motion", "sensing", "pursuers", "link")
@@ -88,27 +97,44 @@ class SafetyCounter:
         self._close = close
 
 
-class _Recorder(SafetyCounter):
-    """Collects the per-scan history and the safety metrics of a game as it runs."""
+class Observer(Protocol):
+    """Told of every scan (after the base station has sent its references) and of every control
+    step (after the pursuers and evaders moved and captures were made) of a :class:`Game`."""
 
-    def __init__(self, n_pursuers: int, safe_distance: float) -> None:
+    def scan(self, game: Game) -> None: ...
+
+    def step(self, game: Game) -> None: ...
+
+
+class Recorder(SafetyCounter):
+    """Observes a game: its per-scan history (:class:`~pegsn.sim.result.History`) and, step by step,
+    its safety metrics."""
+
+    def __init__(self, n_pursuers: int, safe_distance: float, gospa_c: float, gospa_p: float) -> None:
         super().__init__(n_pursuers, safe_distance)
+        self.gospa_c, self.gospa_p = gospa_c, gospa_p
         self.rows: dict[str, list] = {key: [] for key in ("t", "evader", "pursuer", "assignment", "reference", "gospa")}
         self.tracks: list[tuple[int, int, np.ndarray, np.ndarray]] = []
         self.reports: list[Reports] = []
 
-    def scan(self, t, evaders, alive, pursuers, station, references, c, p) -> None:
+    def scan(self, game: Game) -> None:
+        t, evaders, pursuers = game.t, game.evaders.state, game.pursuers.state
+        alive, references, tracks = game.evaders.alive(t), game.station.references, game.station.tracks
         scan = len(self.rows["t"])
+        self.reports.append(game.delivered)
         self.rows["t"].append(t)
         self.rows["evader"].append(np.where(alive[:, None], evaders[:, :2], np.nan))
         self.rows["pursuer"].append(pursuers[:, :2].copy())
         self.rows["assignment"].append(references.track_id.copy())
         self.rows["reference"].append(references.target[:, :2] + (t - references.t0)[:, None] * references.target[:, 2:])
         estimates = np.array([track.state + (t - track.t) * np.r_[track.state[2:], 0, 0]
-                              for track in station.tracks]).reshape(-1, 4)
-        for track, state in zip(station.tracks, estimates):
+                              for track in tracks]).reshape(-1, 4)
+        for track, state in zip(tracks, estimates):
             self.tracks.append((scan, track.track_id, state, track.covariance[:2, :2]))
-        self.rows["gospa"].append(gospa(evaders[alive, :2], estimates[:, :2], c=c, p=p)["distance"])
+        self.rows["gospa"].append(gospa(evaders[alive, :2], estimates[:, :2], c=self.gospa_c, p=self.gospa_p)["distance"])
+
+    def step(self, game: Game) -> None:
+        SafetyCounter.step(self, game.pursuers.state)
 
     def history(self, n_evaders: int, n_pursuers: int) -> History:
         reports = Reports.concatenate(self.reports)
@@ -130,79 +156,220 @@ class _Recorder(SafetyCounter):
         )
 
 
-def run(config: Config, on_scan: Callable[[float], None] | None = None) -> GameResult:
-    """Play one game of ``config`` and return its result; ``on_scan(t)`` reports progress."""
-    started = time.perf_counter()
-    rngs = component_rngs(config.sim.seed)
-    network = SensorNetwork.from_config(config, rngs["deployment"])
-    evaders = EvaderPopulation.sample(config, rngs["evaders"])
-    pursuers = make_pursuers(config, pursuer_starts(config, rngs["pursuers"]), rngs["pursuers"])
-    station = BaseStation(
-        tracker=make_tracker(config),
-        assigner=ASSIGNERS[config.assignment.method],
-        planner=make_planner(config),
-        u_max=config.pursuers.u_max,
-        retire_s=(config.tracking.max_misses + 1) * config.sim.scan_period_s,
-        criterion=CRITERIA[config.assignment.method],
-        hysteresis_s=config.assignment.hysteresis_s,
-        shortage=config.assignment.shortage,
-        surplus=config.assignment.surplus,
-        region=(config.region.width, config.region.height),
-    )
-    follower = make_follower(config)
-    link = CommandLink(held=References.hold(pursuers.state, 0.0), p_loss=config.link.p_loss,
-                       delay_s=config.link.delay_s, rng=rngs["link"])
-    recorder = _Recorder(len(pursuers.state), config.pursuers.safe_distance)
-    in_flight = Reports.empty()
-    captures: list[tuple[float, int, int]] = []
+@dataclass(frozen=True, kw_only=True)
+class Observation:
+    """What the base station knows at ``t``: never the truth.
 
-    dt, steps_per_scan = config.sim.dt_s, config.sim.steps_per_scan
-    n_steps = int(np.ceil(config.sim.duration_s / dt - 1e-9))
-    t = 0.0
-    for k in range(n_steps):
-        t = k * dt
-        if k and evaders.finished(t):  # the first scan is always recorded
-            break
-        if k % steps_per_scan == 0:
-            alive = evaders.alive(t)
-            evaders.new_scan(rngs["evader_motion"])
-            sensed = network.scan(t, evaders.state[alive, :2], rngs["sensing"])
-            in_flight = Reports.concatenate([in_flight, sensed])
-            arrived = in_flight.t_arrival <= t + 1e-9
-            delivered, in_flight = in_flight.select(arrived), in_flight.select(~arrived)
-            recorder.reports.append(delivered)
-            references = station.update(t, delivered, pursuers.state)
-            link.send(t, references)
-            recorder.scan(t, evaders.state, alive, pursuers.state, station, references,
-                          config.tracking.gospa_c, config.tracking.gospa_p)
-            if on_scan is not None:
-                on_scan(t)
-        seen = pursuers.state[:, :2].copy()  # what the evaders see at t, before anyone moves
-        pursuers.apply(follower.control(t, pursuers.state, link.receive(t)), dt)
-        evaders.advance(t, dt, seen)
-        recorder.step(pursuers.state)
-        alive = np.flatnonzero(evaders.alive(t + dt))
-        for i, j in captures_at(pursuers.state, evaders.state[alive],
-                                config.pursuers.capture_radius, config.pursuers.capture_speed):
-            evaders.capture(alive[j], t + dt)
-            captures.append((round(t + dt, 9), i, int(alive[j])))
-            station.retire(int(link.held.track_id[i]), t + dt)
-            link.hold(i, pursuers.state[i], t + dt)
-    else:
-        t = n_steps * dt
+    tracks : its current confirmed tracks (state, covariance, time of the estimate, age)
+    pursuers : (P, 4) each pursuer's own state [x, y, vx, vy], as it reports it
+    energy_left : (P,) each pursuer's energy budget left (eq. 9; the rigid body's in N^2 s)
+    assignment : (P,) the track id each pursuer is flying after, -1 for none
+    references : what each pursuer flies now (the newest reference that reached it)
+    """
 
-    return GameResult(
-        seed=config.sim.seed,
-        evaders=int(np.count_nonzero(evaders.t_birth <= t)),
-        captures=captures,
-        energy_used=pursuers.energy_used.copy(),
-        min_separation=recorder.min_separation,
-        collisions=recorder.collisions,
-        duration_s=round(t, 9),
-        wall_time_s=time.perf_counter() - started,
-        dropped_reports=station.tracker.dropped_stale,
-        reassignments=station.keeper.reassignments,
-        nodes=network.nodes,
-        supernodes=network.supernode_index,
-        history=recorder.history(len(evaders), len(pursuers.state)),
-    )
+    t: float
+    tracks: list[Track]
+    pursuers: np.ndarray
+    energy_left: np.ndarray
+    assignment: np.ndarray
+    references: References
+
+
+@dataclass(frozen=True, kw_only=True)
+class Truth:
+    """The evaders' real states at ``t``, for metrics and oracles (never the base station's input).
+
+    evaders : (E, 4) [x, y, vx, vy] of every evader of the game (born or not); alive : (E,) bool;
+    captured_at : (E,) capture time [s], NaN while free.
+    """
+
+    t: float
+    evaders: np.ndarray
+    alive: np.ndarray
+    captured_at: np.ndarray
+
+
+#: The layers a game is built from, by keyword: each takes an instance in place of the one the
+#: configuration names (for ``assignment`` the function ``cost (P, E) -> (rows, cols)``).
+LAYERS = ("tracking", "assignment", "planning", "following")
+
+
+class Game:
+    """One game of ``config``, stepped by its caller.
+
+    ``Game(config, tracking=..., assignment=..., planning=..., following=...)`` plays with the given
+    instances in place of the ones the configuration names; each is copied afresh at every
+    :meth:`reset`, so a game restarts from the same parts. ``observers`` are told of every scan and
+    control step (:class:`Observer`); the game's own :class:`Recorder` is always the first.
+
+    >>> game = Game(config); game.reset(seed=3)
+    >>> while not game.done: game.step_scan()
+    >>> game.result().summary()
+    """
+
+    def __init__(self, config: Config, *, observers: Iterable[Observer] = (), **layers: Any) -> None:
+        unknown = sorted(set(layers) - set(LAYERS))
+        if unknown:
+            raise TypeError(f"Game: unknown layer {unknown[0]!r}; the layers are {', '.join(LAYERS)}")
+        self.config = config
+        self.layers = layers
+        self.observers = list(observers)
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> Observation:
+        """Start the game afresh (at ``seed`` if given, else ``config.sim.seed``); return the first view."""
+        if seed is not None:
+            self.config = self.config.model_copy(update={"sim": self.config.sim.model_copy(update={"seed": seed})})
+        config = self.config
+        self._started = time.perf_counter()
+        self.rngs = component_rngs(config.sim.seed)
+        self.network = SensorNetwork.from_config(config, self.rngs["deployment"])
+        self.evaders = EvaderPopulation.sample(config, self.rngs["evaders"])
+        self.pursuers = make_pursuers(config, pursuer_starts(config, self.rngs["pursuers"]), self.rngs["pursuers"])
+        method = config.assignment.method
+        self.station = BaseStation(
+            tracker=self._part("tracking", make_tracker),
+            assigner=self._part("assignment", lambda c: ASSIGNERS[c.assignment.method]),
+            planner=self._part("planning", make_planner),
+            u_max=config.pursuers.u_max,
+            retire_s=(config.tracking.max_misses + 1) * config.sim.scan_period_s,
+            criterion="time" if "assignment" in self.layers else CRITERIA[method],
+            hysteresis_s=config.assignment.hysteresis_s,
+            shortage=config.assignment.shortage,
+            surplus=config.assignment.surplus,
+            region=(config.region.width, config.region.height),
+        )
+        self.follower = self._part("following", make_follower)
+        self.link = CommandLink(held=References.hold(self.pursuers.state, 0.0), p_loss=config.link.p_loss,
+                                delay_s=config.link.delay_s, rng=self.rngs["link"])
+        self.uplink = ReportChannel()
+        self.delivered = Reports.empty()
+        self.recorder = Recorder(len(self.pursuers.state), config.pursuers.safe_distance,
+                                 config.tracking.gospa_c, config.tracking.gospa_p)
+        self.captures: list[tuple[float, int, int]] = []
+        self.k = 0
+        self._n_steps = int(np.ceil(config.sim.duration_s / config.sim.dt_s - 1e-9))
+        return self.observe()
+
+    def _part(self, layer: str, build: Callable[[Config], Any]) -> Any:
+        given = self.layers.get(layer)
+        return build(self.config) if given is None else copy.deepcopy(given)
+
+    @property
+    def t(self) -> float:
+        """The game's time [s]: the start of the next control step."""
+        return self.k * self.config.sim.dt_s
+
+    @property
+    def scan_due(self) -> bool:
+        """True when the next :meth:`step` begins with a scan."""
+        return self.k % self.config.sim.steps_per_scan == 0
+
+    @property
+    def done(self) -> bool:
+        """The horizon ``sim.duration_s`` is reached, or no evader is alive or still to be born (after the
+        first scan, which is always played)."""
+        return self.k >= self._n_steps or (self.k > 0 and self.evaders.finished(self.t))
+
+    def step(self, u: np.ndarray | None = None) -> None:
+        """Play one control step, with the scan first when one is due.
+
+        ``u`` : optional (P, 2) accelerations [m/s^2] that replace the followers' where they are finite
+        (an outside controller flying some pursuers); the others fly their follower.
+        """
+        if self.done:
+            raise RuntimeError("Game.step: the game is over; reset() it")
+        t, dt = self.t, self.config.sim.dt_s
+        if self.scan_due:
+            self._scan(t)
+        references = self.link.receive(t)
+        seen = self.pursuers.state[:, :2].copy()  # what the evaders see at t, before anyone moves
+        if u is None or not np.isfinite(u).all():
+            command = self.follower.control(t, self.pursuers.state, references)
+            u = command if u is None else np.where(np.isfinite(u), u, command)
+        self.pursuers.apply(u, dt)
+        self.evaders.advance(t, dt, seen)
+        self.k += 1
+        self._capture(t + dt)
+        for observer in (self.recorder, *self.observers):
+            observer.step(self)
+
+    def step_scan(self) -> None:
+        """Play control steps up to the next scan, or to the end of the game."""
+        self.step()
+        while not self.done and not self.scan_due:
+            self.step()
+
+    def _scan(self, t: float) -> None:
+        """Sense, deliver what has arrived, and let the base station send its references (Fig. 3)."""
+        alive = self.evaders.alive(t)
+        self.evaders.new_scan(self.rngs["evader_motion"])
+        self.uplink.send(self.network.scan(t, self.evaders.state[alive, :2], self.rngs["sensing"]))
+        self.delivered = self.uplink.receive(t)
+        self.link.send(t, self.station.update(t, self.delivered, self.pursuers.state))
+        for observer in (self.recorder, *self.observers):
+            observer.scan(self)
+
+    def _capture(self, t: float) -> None:
+        """Apply the capture rule at ``t``: the evader is collected, its track retired, its pursuer held."""
+        alive = np.flatnonzero(self.evaders.alive(t))
+        cfg = self.config.pursuers
+        for i, j in captures_at(self.pursuers.state, self.evaders.state[alive], cfg.capture_radius, cfg.capture_speed):
+            self.evaders.capture(alive[j], t)
+            self.captures.append((round(t, 9), i, int(alive[j])))
+            self.station.retire(int(self.link.held.track_id[i]), t)
+            self.link.hold(i, self.pursuers.state[i], t)
+
+    def observe(self) -> Observation:
+        """What the base station knows now (never the truth)."""
+        held = self.link.held
+        return Observation(t=self.t, tracks=list(self.station.tracks), pursuers=self.pursuers.state.copy(),
+                           energy_left=self.pursuers.energy_budget - self.pursuers.energy_used,
+                           assignment=held.track_id.copy(), references=held)
+
+    def truth(self) -> Truth:
+        """The evaders' real states now."""
+        return Truth(t=self.t, evaders=self.evaders.state.copy(), alive=self.evaders.alive(self.t),
+                     captured_at=self.evaders.captured_at.copy())
+
+    def result(self) -> GameResult:
+        """The game's :class:`~pegsn.sim.result.GameResult` so far (its duration: the time played)."""
+        t = self.t
+        diagnostics = self.station.diagnostics()
+        return GameResult(
+            seed=self.config.sim.seed,
+            evaders=int(np.count_nonzero(self.evaders.t_birth <= t)),
+            captures=list(self.captures),
+            energy_used=self.pursuers.energy_used.copy(),
+            min_separation=self.recorder.min_separation,
+            collisions=self.recorder.collisions,
+            duration_s=round(t, 9),
+            wall_time_s=time.perf_counter() - self._started,
+            dropped_reports=diagnostics.get("dropped_reports", 0),
+            reassignments=diagnostics.get("reassignments", 0),
+            nodes=self.network.nodes,
+            supernodes=self.network.supernode_index,
+            history=self.recorder.history(len(self.evaders), len(self.pursuers.state)),
+        )
+
+
+@dataclass
+class _OnScan:
+    """An observer that calls ``callback(game)`` at every scan."""
+
+    callback: Callable[[Game], None]
+
+    def scan(self, game: Game) -> None:
+        self.callback(game)
+
+    def step(self, game: Game) -> None:
+        pass
+
+
+def run(config: Config, on_scan: Callable[[Game], None] | None = None, **layers: Any) -> GameResult:
+    """Play one game of ``config`` to its end and return its result; ``on_scan(game)`` is called at every
+    scan (progress, inspection). ``layers`` as for :class:`Game`."""
+    game = Game(config, observers=[_OnScan(on_scan)] if on_scan is not None else [], **layers)
+    while not game.done:
+        game.step()
+    return game.result()

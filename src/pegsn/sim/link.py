@@ -1,6 +1,8 @@
-"""The base station -> pursuer command link, and what each pursuer keeps flying (Fig. 3).
+"""The game's two links (Fig. 3): the network's reports up to the base station, and the base station's
+references down to the pursuers, with what each pursuer keeps flying.
 
-Each scan the base station sends every pursuer its reference. A message is lost with
+:class:`ReportChannel` holds the reports the network has sent until their arrival time (eq. (1)'s
+delays are drawn by the transport, :mod:`pegsn.network.transport`). :class:`CommandLink`: each scan the base station sends every pursuer its reference. A message is lost with
 probability ``link.p_loss`` and otherwise arrives ``link.delay_s`` later; a pursuer flies
 the newest reference it has received, and comes to rest on its own after a capture.
 With the defaults (no loss, no delay) the pursuers fly exactly what was sent.
@@ -12,7 +14,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pegsn.network.base import Reports
 from pegsn.planning.base import References, sample_trajectory
+
+
+@dataclass
+class ReportChannel:
+    """Carries the network's reports to the base station; ``in_flight`` holds those still on their way."""
+
+    in_flight: Reports = field(default_factory=Reports.empty)
+
+    def send(self, reports: Reports) -> None:
+        """Reports sensed now, each to arrive at its own ``t_arrival``."""
+        self.in_flight = Reports.concatenate([self.in_flight, reports])
+
+    def receive(self, t: float) -> Reports:
+        """Every report that has arrived by ``t`` and was not received before."""
+        arrived = self.in_flight.t_arrival <= t + 1e-9
+        delivered, self.in_flight = self.in_flight.select(arrived), self.in_flight.select(~arrived)
+        return delivered
 
 
 @dataclass

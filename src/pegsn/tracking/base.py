@@ -29,14 +29,13 @@ class Track:
 
 
 class Tracker(Protocol):
-    """A multi-target tracker run by the base station once per scan.
-
-    ``dropped_stale`` counts reports that arrived too late for the tracker's window:
-    they are counted and dropped, never silently.
-    """
-
-    dropped_stale: int
+    """A multi-target tracker run by the base station once per scan."""
 
     def update(self, t: float, reports: Reports) -> list[Track]:
         """Take the reports that arrived by time ``t`` and return the current confirmed tracks."""
+        ...
+
+    def diagnostics(self) -> dict[str, int]:
+        """The tracker's counters, what a game's result records of it: at least ``dropped_reports``, the
+        reports that arrived too late for its window (counted and dropped, never silently)."""
         ...

@@ -156,6 +156,10 @@ class GNNTracker:
             self._process_scan(scan, np.array(self._pending.pop(scan, [])).reshape(-1, 2))
         return self.tracks()
 
+    def diagnostics(self) -> dict[str, int]:
+        """``dropped_reports``: reports that arrived after the history window had passed."""
+        return {"dropped_reports": self.dropped_stale}
+
     def tracks(self) -> list[Track]:
         """The confirmed tracks at the latest processed scan, ordered by ``track_id``."""
         if self._last_scan is None:

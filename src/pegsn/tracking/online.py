@@ -288,6 +288,10 @@ class MCMCDATracker:
         self._tracks = self._solve(uid, scans, pos)
         return self._publish(self._tracks, uid, scans, pos)
 
+    def diagnostics(self) -> dict[str, int]:
+        """``dropped_reports``: reports that arrived after their scan had left the window."""
+        return {"dropped_reports": self.dropped_stale}
+
     def _settle(self, gone: np.ndarray) -> None:
         """Fold the reports that left the window (final now) into their identity's filter, by scan."""
         for u in sorted((int(u) for u in gone), key=lambda u: (self.positions[u][0], u)):
