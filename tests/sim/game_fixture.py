@@ -35,7 +35,8 @@ def fingerprint(result) -> dict:
     """Everything of a ``GameResult`` but its wall time, in JSON (arrays as digests)."""
     summary = result.summary()
     summary.pop("wall_time_s")
-    history = {field.name: digest(getattr(result.history, field.name)) for field in dataclasses.fields(result.history)}
+    values = {field.name: getattr(result.history, field.name) for field in dataclasses.fields(result.history)}
+    history = {name: None if value is None else digest(np.asarray(value)) for name, value in values.items()}
     return {"summary": summary, "captures": [list(c) for c in result.captures],
             "energy_used": digest(result.energy_used), "nodes": digest(result.nodes),
             "supernodes": digest(result.supernodes), "history": history}

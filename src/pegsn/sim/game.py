@@ -136,7 +136,12 @@ class Recorder(SafetyCounter):
     def step(self, game: Game) -> None:
         SafetyCounter.step(self, game.pursuers.state)
 
+    def finish(self, t, evaders, alive, pursuers) -> None:
+        """The game's last instant (its end time), drawn as the final frame of every time view."""
+        self.end = (t, np.where(alive[:, None], evaders[:, :2], np.nan), pursuers[:, :2].copy())
+
     def history(self, n_evaders: int, n_pursuers: int) -> History:
+        end_t, end_evaders, end_pursuers = self.end
         reports = Reports.concatenate(self.reports)
         scans = len(self.rows["t"])
         return History(
@@ -153,6 +158,9 @@ class Recorder(SafetyCounter):
             report_position=reports.position,
             report_false=reports.false_alarm,
             gospa=np.array(self.rows["gospa"]),
+            end_t=end_t,
+            end_evader_position=end_evaders.reshape(n_evaders, 2),
+            end_pursuer_position=end_pursuers.reshape(n_pursuers, 2),
         )
 
 
@@ -336,6 +344,7 @@ class Game:
         """The game's :class:`~pegsn.sim.result.GameResult` so far (its duration: the time played)."""
         t = self.t
         diagnostics = self.station.diagnostics()
+        self.recorder.finish(round(t, 9), self.evaders.state, self.evaders.alive(t), self.pursuers.state)
         return GameResult(
             seed=self.config.sim.seed,
             evaders=int(np.count_nonzero(self.evaders.t_birth <= t)),
