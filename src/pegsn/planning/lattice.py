@@ -39,6 +39,7 @@ from numba.typed import Dict
 
 from pegsn.control.discrete import fhan_scalar
 from pegsn.control.min_time import axis_time_scalar
+from pegsn.planning.index import FrozenIndex, _slot, _span
 
 MAX_JOINT = 4
 """Most pursuers one search plans jointly (10^4 joint inputs per node)."""
@@ -128,14 +129,38 @@ def _heuristic(state, target, k, u_max, h):
 
 
 @numba.njit(cache=True)
-def _clear(before, after, k, frozen, until, clearance):
+def _keeps_frozen(a0, a1, k, frozen, until, clearance, index, strict):
+    """Whether the step ``a0 -> a1`` from step ``k`` keeps the clearance (:func:`_keeps`; if ``strict``,
+    without its exception for a step that starts closer) from every binding frozen path (O, S, 2),
+    tested only against the segments ``index`` files under the cells its bounding box overlaps
+    (:mod:`pegsn.planning.index`)."""
+    keys, head, entries, size = index
+    x0, x1 = _span(min(a0[0], a1[0]), max(a0[0], a1[0]), size[0])
+    y0, y1 = _span(min(a0[1], a1[1]), max(a0[1], a1[1]), size[0])
+    for cx in range(x0, x1 + 1):
+        for cy in range(y0, y1 + 1):
+            s = _slot(keys, k, cx, cy)
+            e = head[s] if keys[s, 0] != -1 else -1
+            while e >= 0:
+                o = entries[e, 0]
+                if k < until[o]:
+                    b0, b1 = frozen[o, k], frozen[o, k + 1]
+                    dx, dy = a0[0] - b0[0], a0[1] - b0[1]
+                    gap = _closest(dx, dy, a1[0] - b1[0] - dx, a1[1] - b1[1] - dy)
+                    if gap < clearance and (strict or gap < np.sqrt(dx * dx + dy * dy)):
+                        return False
+                e = entries[e, 4]
+    return True
+
+
+@numba.njit(cache=True)
+def _clear(before, after, k, frozen, until, clearance, index):
     """Whether the joint step ``before -> after`` (N, 4) from step ``k`` keeps the clearance (:func:`_keeps`)
     from every binding frozen path (O, S, 2) and within the group."""
     n = before.shape[0]
     for i in range(n):
-        for o in range(frozen.shape[0]):
-            if k < until[o] and not _keeps(before[i], after[i], frozen[o, k], frozen[o, k + 1], clearance):
-                return False
+        if not _keeps_frozen(before[i], after[i], k, frozen, until, clearance, index, False):
+            return False
         for j in range(i + 1, n):
             if not _keeps(before[i], after[i], before[j], after[j], clearance):
                 return False
@@ -143,7 +168,26 @@ def _clear(before, after, k, frozen, until, clearance):
 
 
 @numba.njit(cache=True)
-def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole):
+def _conflict(path, frozen, until, clearance, index):
+    """Compiled kernel of :func:`conflict`."""
+    for k in range(path.shape[0] - 1):
+        if not _keeps_frozen(path[k], path[k + 1], k, frozen, until, clearance, index, True):
+            return k
+    return -1
+
+
+def conflict(path: np.ndarray, frozen: FrozenIndex, clearance: float, until: np.ndarray | None = None) -> int | None:
+    """Index of the first segment where ``path`` (S, >= 2) comes closer than ``clearance`` [m] (at most the
+    index's ``pad``) to a segment of a ``frozen`` path while it binds (``until`` (F,) in place of the
+    index's own); None when it never does (:func:`pegsn.planning.sequential.first_conflict`, indexed)."""
+    until = frozen.until if until is None else np.asarray(until, dtype=np.int64)
+    hit = _conflict(np.ascontiguousarray(path[:, :2], dtype=float), frozen.paths, until, float(clearance),
+                    frozen.arrays)
+    return None if hit < 0 else int(hit)
+
+
+@numba.njit(cache=True)
+def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole, index):
     """The joint feedback from ``state`` (N, 4) at step ``k`` to the end: its states (length - k, N, 4),
     whether it keeps the clearance, and its time to rest [s] from step 0 (the horizon's end plus the
     closed form where it does not reach rest). Unless ``whole``, it stops at the first step that breaks
@@ -159,7 +203,7 @@ def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole):
         for i in range(n):
             if _feedback_step(now[i], target[i], step, u_max, h, nxt[i], u) and rest[i] < 0:
                 rest[i] = step
-        if clear and not _clear(now, nxt, step, frozen, until, clearance):
+        if clear and not _clear(now, nxt, step, frozen, until, clearance, index):
             clear = False
             if not whole:
                 return states, clear, np.inf
@@ -223,7 +267,7 @@ def _key(state, start, k, u_max, h, cell):
 
 
 @numba.njit(cache=True)
-def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell):
+def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell, index):
     """Compiled kernel of :func:`search`: returns paths (N, length, 4) and whether they keep the clearance."""
     n = start.shape[0]
     options = 9 if n == 1 else 10  # a joint search may also keep a pursuer on its feedback
@@ -248,7 +292,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
             break
         if k[node] > k[deepest] or (k[node] == k[deepest] and f[node] < f[deepest]):
             deepest = node
-        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False)
+        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False, index)
         if count + fan + 1 > len(f):  # grow every node array, and the heap, to fit this expansion
             more = 2 * (count + fan + 1) - len(f)
             states = np.concatenate((states, np.empty((more, n, 4))))
@@ -278,7 +322,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
                 for d, u in ((0, (option % 3 - 1) * u_max), (1, (option // 3 - 1) * u_max)):
                     p, v = states[node, i, d], states[node, i, 2 + d]
                     child[i, d], child[i, 2 + d] = p + v * h + 0.5 * u * h * h, v + u * h
-            if not _clear(states[node], child, k[node], frozen, until, clearance):
+            if not _clear(states[node], child, k[node], frozen, until, clearance, index):
                 continue
             key = _key(child, start, k[node] + 1, u_max, h, cell)
             if key in seen:
@@ -291,7 +335,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     found = best >= 0  # the goal popped, else the cheapest pushed before the budget ran out
     node = parent[best] if found else deepest
     paths = np.empty((n, length, 4))
-    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True)
+    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True, index)
     for step in range(k[node], length):
         paths[:, step] = tail[step - k[node]]
     back = node
@@ -301,12 +345,14 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     return paths, found
 
 
-def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray, until: np.ndarray | None, *,
-           clearance: float, u_max: float, h: float, length: int, budget: int, weight: float,
-           cell: float) -> tuple[np.ndarray, bool]:
+def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenIndex,
+           until: np.ndarray | None = None, *, clearance: float, u_max: float, h: float, length: int,
+           budget: int, weight: float, cell: float) -> tuple[np.ndarray, bool]:
     """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) that keeps ``clearance`` [m]
     from every ``frozen`` (O, length, 2) path while it binds (segments before ``until`` (O,), None: all)
-    and within the group, over the input lattice (see the module docstring).
+    and within the group, over the input lattice (see the module docstring). ``frozen`` may come
+    already indexed (a :class:`~pegsn.planning.index.FrozenIndex` with a ``pad`` of at least
+    ``clearance``, its own ``until``), as the sequential planner keeps it over a scan.
 
     ``weight`` >= 1 inflates the heuristic (the plan costs at most ``weight`` times the optimum, and the
     search dives instead of widening over the many near-optimal plans); ``cell`` [m] sizes the closed
@@ -315,7 +361,8 @@ def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray, until: np.
     start = np.ascontiguousarray(start, dtype=float).reshape(-1, 4)
     if len(start) > MAX_JOINT:
         raise ValueError(f"search: at most {MAX_JOINT} pursuers jointly, got {len(start)}")
-    frozen = np.ascontiguousarray(frozen, dtype=float).reshape(-1, length, 2)
-    until = np.full(len(frozen), length, dtype=np.int64) if until is None else np.asarray(until, dtype=np.int64)
-    return _astar(start, np.ascontiguousarray(target, dtype=float).reshape(-1, 4), frozen, until,
-                  float(clearance), float(u_max), float(h), int(length), int(budget), float(weight), float(cell))
+    if not isinstance(frozen, FrozenIndex):
+        frozen = FrozenIndex.of(np.asarray(frozen, dtype=float).reshape(-1, length, 2), until, pad=clearance)
+    return _astar(start, np.ascontiguousarray(target, dtype=float).reshape(-1, 4), frozen.paths, frozen.until,
+                  float(clearance), float(u_max), float(h), int(length), int(budget), float(weight), float(cell),
+                  frozen.arrays)

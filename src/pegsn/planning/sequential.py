@@ -19,7 +19,9 @@ the braking paths of those ranked lower (:func:`binding`): a pursuer may not pla
 along which a lower-ranked one, already at speed, can still stop. Without this a re-planned leader
 could cut in front of a follower that has no safe option left; a kept plan needs no such check, as
 those ranked lower planned around it. Each pursuer is one single-pursuer problem: ``P`` problems in
-all, section VI's ``O(N_p A)``, each bounded by ``planning.budget``.
+all, section VI's ``O(N_p A)``, each bounded by ``planning.budget``. The frozen paths are kept in a
+spatial index per time step (:mod:`pegsn.planning.index`), so that each test of a step looks only at
+the pursuers near it: a search costs what the local density makes it cost, not ``O(N_p)``.
 
 Separations are checked on the segments between samples, in closed form (the relative motion of two
 linearly interpolated trajectories is linear over a step), not only at the samples.
@@ -36,6 +38,7 @@ from pegsn.control import time_to_capture
 from pegsn.dynamics.double_integrator import step
 from pegsn.planning import lattice
 from pegsn.planning.base import References, sample_trajectory
+from pegsn.planning.index import FrozenIndex
 from pegsn.planning.lattice import discrete_rollout
 from pegsn.planning.none import NoPlanner
 from pegsn.tracking.base import Track
@@ -145,22 +148,32 @@ class Search:
         """The plain feedback from ``state`` (..., 4) at step ``k`` to the end: (..., length - k, 4)."""
         return discrete_rollout(state, moving_target(target, k, self.h), self.u_max, self.h, self.length - 1 - k)[0]
 
-    def joint(self, start: np.ndarray, target: np.ndarray, frozen: np.ndarray,
+    def joint(self, start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenIndex,
               until: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) on the input lattice
-        (:func:`pegsn.planning.lattice.search`) that keeps the clearance from ``frozen`` (O, length, 4)
-        while it binds and within the group: paths (N, length, 4) and whether it was found.
+        (:func:`pegsn.planning.lattice.search`) that keeps the clearance from ``frozen`` (O, length, >= 2),
+        or from the paths of an index padded by the clearance, while they bind, and within the group:
+        paths (N, length, 4) and whether it was found.
 
         Where no plan keeps the clearance (a pursuer at speed that a change of plans above it has
         boxed in), one that keeps ``tolerance`` less is searched for, then ``2 tolerance`` less
         (epsilon itself with the defaults), before the budget's fallback."""
+        if not isinstance(frozen, FrozenIndex):
+            frozen = FrozenIndex.of(np.asarray(frozen)[:, :, :2], until, pad=self.clearance)
         for clearance in self.clearance - self.tolerance * np.arange(3 if self.tolerance > 0 else 1):
-            paths, found = lattice.search(start, target, frozen[:, :, :2], until, clearance=clearance,
+            paths, found = lattice.search(start, target, frozen, clearance=clearance,
                                           u_max=self.u_max, h=self.h, length=self.length, budget=self.budget,
                                           weight=self.weight, cell=self.cell)
             if found:
                 break
         return paths, found
+
+
+def cell_size(paths: np.ndarray, clearance: float) -> float:
+    """The side [m] of the frozen-path index's cells for ``paths`` (P, S, >= 2): twice the clearance plus
+    their mean step, so that a segment and its clearance overlap at most four cells."""
+    step = np.linalg.norm(np.diff(paths[:, :, :2], axis=1), axis=-1).mean() if paths.size else 0.0
+    return 2 * clearance + float(step)
 
 
 def stopping_point(state: np.ndarray, u_max: float) -> np.ndarray:
@@ -250,19 +263,22 @@ class SequentialPlanner:
             order = keep_order(order, self._order, kept)
         previous = shifted_plans(self._paths[1], self._paths[0], t, pursuers, self.search.h) \
             if kept.any() else None
-        search = self.search
+        search, count, length = self.search, len(order), self.search.length
         brakes = search.brake(pursuers)
-        brakes = np.concatenate([brakes, np.repeat(brakes[:, -1:], search.length - brakes.shape[1], axis=1)], axis=1)
-        for rank, i in enumerate(order):
-            frozen = np.concatenate([paths[order[:rank]], brakes[order[rank + 1 :]]])
-            until = np.r_[np.full(rank, search.length), np.full(len(order) - rank - 1, search.lookahead)]
-            if first_conflict(paths[i, :, :2], frozen[:, :, :2], search.clearance, until) is None:
-                continue  # its minimum-time trajectory is clear
-            above = paths[order[:rank], :, :2]
-            if kept[i] and first_conflict(previous[i, :, :2], above, search.kept_clearance) is None:
+        frozen = FrozenIndex(2 * count, length, pad=search.clearance, size=cell_size(paths, search.clearance))
+        for i in range(count):  # rows 0 .. P - 1 the braking paths, P .. 2 P - 1 the plans as they are fixed
+            frozen.freeze(i, brakes[i, :, :2], search.lookahead)
+        above = np.zeros(2 * count, dtype=np.int64)  # the plans fixed so far, without the braking paths
+        for i in order:
+            frozen.release(i)
+            if lattice.conflict(paths[i], frozen, search.clearance) is None:
+                pass  # its minimum-time trajectory is clear
+            elif kept[i] and lattice.conflict(previous[i], frozen, search.kept_clearance, until=above) is None:
                 paths[i] = previous[i]  # those ranked below planned around it: no braking obligation
             else:
-                paths[i] = search.joint(paths[i, None, 0], references.target[i, None], frozen, until)[0][0]
+                paths[i] = search.joint(paths[i, None, 0], references.target[i, None], frozen)[0][0]
+            frozen.freeze(count + i, paths[i, :, :2], length)
+            above[count + i] = length
         self._order, self._track_id, self._paths = order, references.track_id.copy(), (float(t), paths.copy())
         return with_trajectories(t, references, paths, self.search)
 
