@@ -257,13 +257,12 @@ def test_each_move_pair_keeps_the_exact_posterior(pair):
 #: mutant -> (file under src/pegsn, the line as it is, the line as the mutant has it, the pair
 #: whose test must fail)
 MUTANTS = {
-    "switch reverse without xi": ("tracking/mcmcda.py",
-                                  "log_rev = _log_xi(K2, SWITCH) + math.log(2.0 / (K2 * (K2 - 1)))",
-                                  "log_rev = math.log(2.0 / (K2 * (K2 - 1)))", "switch"),
-    "merge reverse log(n - 2)": ("tracking/mcmcda.py",
-                                 "log_rev = _log_xi(K2, SPLIT) - math.log(K2) - math.log(n - 3)",
-                                 "log_rev = _log_xi(K2, SPLIT) - math.log(K2) - math.log(n - 2)",
-                                 "split-merge"),
+    "switch reverse without xi": ("tracking/mcmcda/moves.py",
+                                  "    return math.log(2.0 / (ntr * (ntr - 1))) + math.log(routes / (w.T - 1))\n",
+                                  "    return math.log(2.0 / (ntr * (ntr - 1))) + math.log(routes / (w.T - 1))"
+                                  " - log_xi(ntr, SWITCH)\n", "switch"),
+    "merge reverse log(n - 2)": ("tracking/mcmcda/moves.py", "    return -math.log(ntr) - math.log(n - 3)\n",
+                                 "    return -math.log(ntr) - math.log(n - 2)\n", "split-merge"),
 }
 
 

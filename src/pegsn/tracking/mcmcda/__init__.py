@@ -1,0 +1,13 @@
+"""Multi-scan MCMC data association (Oh, Russell, Sastry, IEEE TAC 54(3), 2009, section V).
+
+:mod:`.model` the posterior of eq. (9) and the Kalman filter it scores tracks with;
+:mod:`.moves` the eight moves of section V-A, each proposal beside its reverse;
+:mod:`.chain` the Metropolis-Hastings loop over a window and its MAP estimate.
+"""
+
+from pegsn.tracking.mcmcda.chain import ChainResult, run_chain
+from pegsn.tracking.mcmcda.model import MCMCDAModel, filter_track, log_posterior, reachable
+from pegsn.tracking.mcmcda.moves import BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE
+
+__all__ = ["BIRTH", "DEATH", "EXTENSION", "MERGE", "REDUCTION", "SPLIT", "SWITCH", "UPDATE", "ChainResult",
+           "MCMCDAModel", "filter_track", "log_posterior", "reachable", "run_chain"]

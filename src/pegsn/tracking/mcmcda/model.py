@@ -1,0 +1,235 @@
+r"""The posterior of multi-scan MCMCDA (Oh, Russell, Sastry, IEEE TAC 54(3), 2009, eq. 9).
+
+A *window* holds ``N`` reports sensed over ``T`` scans. A hypothesis ``omega`` partitions
+them into tracks (at most one report per scan, at least two reports, consecutive reports
+``d <= d_bar`` scans apart and at most ``d * v_bar`` metres apart) and false alarms. Its
+log posterior is TAC eq. (9),
+
+.. math::
+
+    \log P(\omega | Y) = \text{const} + \sum_t \bigl[z_t \log p_z + c_t \log(1-p_z)
+        + d_t \log p_d + g_t \log(1-p_d) + a_t \log\lambda_b + f_t \log\lambda_f\bigr]
+        + \sum_\tau \log P(Y_\tau | \tau),
+
+which is a sum over tracks: a track with first scan ``s``, last scan ``e`` and ``n`` reports
+adds ``log lambda_b + (e-s) log(1-p_z) + [e < T-1] log p_z + n log p_d + (e-s+1-n) log(1-p_d)
+- n log lambda_f`` plus its Kalman innovation log-likelihood, to ``N log lambda_f``. The
+filter runs on the model of eq. (22), one predict per scan, from ``x = [y_1, 0, 0]``,
+``P = diag(r^2, r^2, v0^2, v0^2)`` (a proper velocity prior: the first report is not scored,
+every later one is). The two axes decouple (same covariance), so the filter is 2 x 2. (The
+authors' released MATLAB code starts a track instead at ``[y_1, (y_2 - y_1) / (d dt)]`` with
+``P = I``, so the second report is scored at zero innovation, and weights each birth by
+``1 / (2 pi v_bar)``; on the TAC V-C scene of :mod:`pegsn.experiments.tracking_f1` that start
+lowers F1 at 50 false alarms per scan from 0.27 to 0.09 (6 cases, 20,000 samples), so the
+proper prior is kept.)
+
+Arrays: ``pos`` (N, 2) [m]; ``scans`` (N,) int in 0..T-1; a track is a row (T,) of report
+indices, -1 where the scan has none.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+
+class Params(NamedTuple):
+    """The model as the compiled kernels read it (a NamedTuple, which numba types field by field)."""
+
+    dt: float  # delta of eq. (22) [s]
+    q2: float  # Q per axis [m^2 / s^4]
+    r2: float  # R per axis [m^2]
+    v0_2: float  # variance of a new track's velocity per axis [m^2 / s^2]
+    log_pd: float
+    log_miss: float  # log(1 - p_d)
+    log_pz: float
+    log_live: float  # log(1 - p_z)
+    log_birth: float  # log lambda_b
+    log_fa: float  # log lambda_f
+    v_bar: float
+    d_bar: int
+    gamma: float
+    zeta: np.ndarray  # (d_bar,) the law of a growing track's gap
+
+
+@dataclass(frozen=True, kw_only=True)
+class MCMCDAModel:
+    """The model of the posterior and of the proposals.
+
+    scan_period_s : delta of eq. (22) [s]
+    q_std, r_std : sqrt(Q) [m/s^2] and sqrt(R) [m] of eq. (22)
+    v0_std : per-axis std of the velocity prior of a new track [m/s]
+    p_d, p_z : detection and per-scan termination probabilities, in (0, 1)
+    birth_density, false_alarm_density : lambda_b and lambda_f [1 / (m^2 scan)]
+    v_bar : the largest speed of the neighbourhoods, noise included [m/s]
+    d_bar : the longest gap between consecutive reports of a track [scans]
+    gamma : stop probability of a growing track, in (0, 1)
+
+    The gap of a growing track is drawn from ``zeta(d)`` proportional to ``(1 - p_d)^(d - 1)``
+    on 1..d_bar (the law of the gap between two detections of a target), not uniformly: the
+    chain then finds the MAP many times faster, and the proposal stays exact.
+    """
+
+    scan_period_s: float = 1.0
+    q_std: float = 0.15
+    r_std: float = 1.25
+    v0_std: float = 0.6
+    p_d: float = 0.9
+    p_z: float = 0.01
+    birth_density: float = 1e-5
+    false_alarm_density: float = 1e-4
+    v_bar: float = 6.0
+    d_bar: int = 3
+    gamma: float = 0.1
+
+    def params(self) -> Params:
+        """The named constants the compiled kernels read."""
+        return Params(
+            dt=self.scan_period_s,
+            q2=self.q_std * self.q_std,
+            r2=self.r_std * self.r_std,
+            v0_2=self.v0_std * self.v0_std,
+            log_pd=math.log(self.p_d),
+            log_miss=math.log1p(-self.p_d),
+            log_pz=math.log(self.p_z),
+            log_live=math.log1p(-self.p_z),
+            log_birth=math.log(self.birth_density),
+            log_fa=math.log(self.false_alarm_density),
+            v_bar=float(self.v_bar),
+            d_bar=int(self.d_bar),
+            gamma=float(self.gamma),
+            zeta=self.zeta(),
+        )
+
+    def zeta(self) -> np.ndarray:
+        """(d_bar,) the distribution of the gap d = 1..d_bar drawn when a track grows."""
+        z = (1.0 - self.p_d) ** np.arange(self.d_bar)
+        return z / z.sum()
+
+
+@njit(cache=True)
+def reachable_ij(pos, scans, i, j, v_bar, d_bar):
+    """Whether report ``j`` may follow report ``i`` in a track: 1 <= gap <= d_bar, dist <= gap v_bar."""
+    d = scans[j] - scans[i]
+    if d < 1 or d > d_bar:
+        return False
+    dx = pos[j, 0] - pos[i, 0]
+    dy = pos[j, 1] - pos[i, 1]
+    return dx * dx + dy * dy <= (d * v_bar) ** 2
+
+
+@njit(cache=True)
+def _start(j, pos, m, state, P):
+    """A track's state at its first report ``j``: ``x = [y, 0]``, ``P = diag(r^2, v0^2)`` per axis."""
+    state[0], state[1], state[2], state[3] = pos[j, 0], pos[j, 1], 0.0, 0.0
+    P[0], P[1], P[2] = m.r2, 0.0, m.v0_2
+
+
+@njit(cache=True)
+def _predict_scan(state, P, dt, q2):
+    """One scan of eq. (22) per axis on ``state`` (4,) and ``P`` = (p00, p01, p11)."""
+    state[0] += dt * state[2]
+    state[1] += dt * state[3]
+    P[0] += 2 * dt * P[1] + dt * dt * P[2] + q2 * dt**4 / 4
+    P[1] += dt * P[2] + q2 * dt**3 / 2
+    P[2] += q2 * dt * dt
+
+
+@njit(cache=True)
+def _correct(j, pos, r2, state, P):
+    """Kalman update at report ``j``; returns its innovation log-likelihood."""
+    S = P[0] + r2
+    k0, k1 = P[0] / S, P[1] / S
+    n0, n1 = pos[j, 0] - state[0], pos[j, 1] - state[1]
+    state[0] += k0 * n0
+    state[1] += k0 * n1
+    state[2] += k1 * n0
+    state[3] += k1 * n1
+    P[2] -= k1 * P[1]
+    P[1] *= 1 - k0
+    P[0] *= 1 - k0
+    return -0.5 * ((n0 * n0 + n1 * n1) / S + 2 * math.log(2 * math.pi * S))
+
+
+@njit(cache=True)
+def track_score(row, T, pos, m):
+    """The track's additive term of log eq. (9) (see the module docstring); row (T,)."""
+    s, e, n = -1, -1, 0
+    state = np.zeros(4)
+    P = np.zeros(3)
+    loglik = 0.0
+    for t in range(T):
+        j = row[t]
+        if s >= 0 and t > s:
+            _predict_scan(state, P, m.dt, m.q2)
+        if j < 0:
+            continue
+        n += 1
+        e = t
+        if s < 0:
+            s = t
+            _start(j, pos, m, state, P)
+            continue
+        loglik += _correct(j, pos, m.r2, state, P)
+    score = m.log_birth + (e - s) * m.log_live + n * m.log_pd + (e - s + 1 - n) * m.log_miss - n * m.log_fa + loglik
+    if e < T - 1:
+        score += m.log_pz
+    return score
+
+
+@njit(cache=True)
+def _filter_row(row, T, pos, m, out_x, out_P):
+    """Kalman filter along a track, eq. (22): state (T, 4) and covariance (T, 4, 4) at every scan
+    from its first report on (filtered where it has a report, predicted elsewhere)."""
+    s = -1
+    x = np.zeros(4)
+    P = np.zeros(3)  # p00, p01, p11 shared by both axes
+    for t in range(T):
+        j = row[t]
+        if s >= 0:
+            _predict_scan(x, P, m.dt, m.q2)
+        if j >= 0:
+            if s < 0:
+                s = t
+                _start(j, pos, m, x, P)
+            else:
+                _correct(j, pos, m.r2, x, P)
+        if s >= 0:
+            out_x[t] = x
+            for a in range(2):
+                out_P[t, a, a] = P[0]
+                out_P[t, a, a + 2] = P[1]
+                out_P[t, a + 2, a] = P[1]
+                out_P[t, a + 2, a + 2] = P[2]
+
+
+def log_posterior(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int,
+                  tracks: np.ndarray) -> float:
+    """Log of eq. (9) (up to its constant) of the hypothesis ``tracks`` (K, n_scans)."""
+    m = model.params()
+    pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
+    total = len(scans) * m.log_fa
+    for row in np.asarray(tracks, dtype=np.int64).reshape(-1, n_scans):
+        total += track_score(row, n_scans, pos, m)
+    return float(total)
+
+
+def filter_track(model: MCMCDAModel, pos: np.ndarray, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kalman filter along one track row (T,): states (T, 4) and covariances (T, 4, 4), NaN
+    before its first report; filtered at its reports, predicted between and after them."""
+    T = len(row)
+    x = np.full((T, 4), np.nan)
+    P = np.zeros((T, 4, 4))
+    _filter_row(np.asarray(row, dtype=np.int64), T, np.ascontiguousarray(pos, dtype=float).reshape(-1, 2),
+                model.params(), x, P)
+    return x, P
+
+
+def reachable(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, i: int, j: int) -> bool:
+    """Whether report ``j`` may follow report ``i`` in a track (the neighbourhood test)."""
+    return bool(reachable_ij(np.asarray(pos, dtype=float), np.asarray(scans, dtype=np.int64), i, j,
+                             model.v_bar, model.d_bar))

@@ -1,0 +1,537 @@
+"""The eight moves of TAC section V-A, each proposal beside the probability of its reverse.
+
+Every move comes as ``propose_<move>`` and ``reverse_<move>``. ``propose`` draws a change of
+the hypothesis in the current state: it writes the slots of the tracks it removes to ``rem``
+and the rows it adds to ``new_rows``, and returns ``(log q, n_removed, n_added)`` (``(0, 0,
+0)``: nothing proposed). ``reverse`` is evaluated in the proposed state and returns the log
+probability that the reverse move proposes the way back (the old rows are ``old_rows``). The
+move type's own probability ``xi(K, move)`` (:func:`log_xi`) is left to the chain, which
+applies it to both directions, so that no move can forget it. Where two routes lead to the
+same hypothesis (an update cut at different reports, a switch at different times) their
+probabilities are summed.
+
+"Growing" a track (birth, extension, update) repeats: stop with probability ``gamma`` once
+the track has two reports; draw a gap ``d`` from ``zeta`` on 1..d_bar; pick uniformly an
+unused report at scan ``+d`` in the neighbourhood L(y, t, d); stop if there is none.
+
+State: ``tr`` (capacity, T) the rows of the tracks, the first ``ntr`` in use; ``owner`` (N,)
+the slot of each report, -1 for a false alarm; ``buf`` (3, T) scratch.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from pegsn.tracking.mcmcda.model import reachable_ij
+
+BIRTH, DEATH, SPLIT, MERGE, EXTENSION, REDUCTION, UPDATE, SWITCH = range(8)
+#: the move that undoes each move, by move type
+REVERSE = np.array([DEATH, BIRTH, MERGE, SPLIT, REDUCTION, EXTENSION, UPDATE, SWITCH], dtype=np.int64)
+_NEG_INF = -np.inf
+
+
+class Window(NamedTuple):
+    """The reports of a window and their neighbourhoods L(y, t, d) (TAC section V-A).
+
+    pos (N, 2) [m]; scans (N,) in 0..T-1; nbr (N, d_bar, width) report indices (-1 padded)
+    and cnt (N, d_bar) their counts: the reports at scan ``+d`` within ``d v_bar`` of each."""
+
+    pos: np.ndarray
+    scans: np.ndarray
+    T: int
+    nbr: np.ndarray
+    cnt: np.ndarray
+
+
+@njit(cache=True)
+def neighbourhoods(pos, scans, v_bar, d_bar):
+    """L(y, t, d): (N, d_bar, width) report indices (-1 padded), (N, d_bar) counts."""
+    N = len(scans)
+    count = np.zeros((N, d_bar), dtype=np.int64)
+    for i in range(N):
+        for j in range(N):
+            if reachable_ij(pos, scans, i, j, v_bar, d_bar):
+                count[i, scans[j] - scans[i] - 1] += 1
+    width = 1
+    if N > 0:
+        width = max(1, count.max())
+    idx = -np.ones((N, d_bar, width), dtype=np.int64)
+    fill = np.zeros((N, d_bar), dtype=np.int64)
+    for i in range(N):
+        for j in range(N):
+            if reachable_ij(pos, scans, i, j, v_bar, d_bar):
+                d = scans[j] - scans[i] - 1
+                idx[i, d, fill[i, d]] = j
+                fill[i, d] += 1
+    return idx, count
+
+
+@njit(cache=True)
+def log_xi(K, move):
+    """log of the move-type distribution: uniform over the moves allowed with K tracks."""
+    if K == 0:
+        return 0.0 if move == BIRTH else _NEG_INF
+    if K == 1:
+        return _NEG_INF if move == MERGE or move == SWITCH else -math.log(6.0)
+    return -math.log(8.0)
+
+
+@njit(cache=True)
+def draw_move(K):
+    if K == 0:
+        return BIRTH
+    if K == 1:
+        return (BIRTH, DEATH, SPLIT, EXTENSION, REDUCTION, UPDATE)[np.random.randint(0, 6)]
+    return np.random.randint(0, 8)
+
+
+# -- growing a track ----------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _free_in(w, owner, i, d):
+    """Number of unused reports in L(y_i, d) (d is 1-based)."""
+    c = 0
+    for k in range(w.cnt[i, d - 1]):
+        if owner[w.nbr[i, d - 1, k]] < 0:
+            c += 1
+    return c
+
+
+@njit(cache=True)
+def grow_logprob(m, w, owner, last, length, tail, n_tail):
+    """log probability that growing from report ``last`` (track of ``length`` reports) appends
+    exactly ``tail[:n_tail]`` and stops, with ``owner < 0`` marking the usable reports."""
+    lp = 0.0
+    cur, L = last, length
+    for k in range(n_tail):
+        y = tail[k]
+        if L >= 2:
+            lp += math.log1p(-m.gamma)
+        d = w.scans[y] - w.scans[cur]
+        if d < 1 or d > m.d_bar or owner[y] >= 0:
+            return _NEG_INF
+        found = False
+        for q in range(w.cnt[cur, d - 1]):
+            if w.nbr[cur, d - 1, q] == y:
+                found = True
+        if not found:
+            return _NEG_INF
+        lp += math.log(m.zeta[d - 1]) - math.log(_free_in(w, owner, cur, d))
+        cur = y
+        L += 1
+    if L < 2:
+        return _NEG_INF
+    empty = 0.0
+    for d in range(1, m.d_bar + 1):
+        if _free_in(w, owner, cur, d) == 0:
+            empty += m.zeta[d - 1]
+    return lp + math.log(m.gamma + (1 - m.gamma) * empty)
+
+
+@njit(cache=True)
+def grow_sample(m, w, owner, last, length, out):
+    """Grow as described in the module: writes the appended reports to ``out``, returns how many."""
+    cur, L, k = last, length, 0
+    y = -1
+    while True:
+        if L >= 2 and np.random.random() < m.gamma:
+            break
+        u = np.random.random()
+        d = 1
+        while d < m.d_bar and u >= m.zeta[d - 1]:
+            u -= m.zeta[d - 1]
+            d += 1
+        c = _free_in(w, owner, cur, d)
+        if c == 0:
+            break
+        pick = np.random.randint(0, c)
+        for q in range(w.cnt[cur, d - 1]):
+            y = w.nbr[cur, d - 1, q]
+            if owner[y] < 0:
+                if pick == 0:
+                    break
+                pick -= 1
+        out[k] = y
+        k += 1
+        cur = y
+        L += 1
+    return k
+
+
+# -- rows ----------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def reports_of(row, out):
+    """Writes the row's reports in scan order to ``out``; returns how many."""
+    n = 0
+    for t in range(len(row)):
+        if row[t] >= 0:
+            out[n] = row[t]
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _row_from(reports, n, scans, T):
+    row = -np.ones(T, dtype=np.int64)
+    for k in range(n):
+        row[scans[reports[k]]] = reports[k]
+    return row
+
+
+@njit(cache=True)
+def _n_free(owner):
+    c = 0
+    for j in range(len(owner)):
+        if owner[j] < 0:
+            c += 1
+    return c
+
+
+@njit(cache=True)
+def _n_mergeable(m, w, tr, ntr):
+    """Ordered pairs (a, b) whose join is a valid track: b's first report follows a's last."""
+    first = np.empty(ntr, dtype=np.int64)
+    last = np.empty(ntr, dtype=np.int64)
+    for k in range(ntr):
+        first[k] = -1
+        for t in range(w.T):
+            if tr[k, t] >= 0:
+                if first[k] < 0:
+                    first[k] = tr[k, t]
+                last[k] = tr[k, t]
+    M = 0
+    for a in range(ntr):
+        for b in range(ntr):
+            if a != b and reachable_ij(w.pos, w.scans, last[a], first[b], m.v_bar, m.d_bar):
+                M += 1
+    return M, first, last
+
+
+@njit(cache=True)
+def _valid_row(m, w, row):
+    prev, n = -1, 0
+    for t in range(w.T):
+        if row[t] >= 0:
+            if prev >= 0 and not reachable_ij(w.pos, w.scans, prev, row[t], m.v_bar, m.d_bar):
+                return False
+            prev = row[t]
+            n += 1
+    return n >= 2
+
+
+@njit(cache=True)
+def _swap(m, w, ra, rb, c, out_a, out_b):
+    """Exchange the parts after scan ``c`` of rows ``ra`` and ``rb``; False if a result is invalid."""
+    for t in range(w.T):
+        if t <= c:
+            out_a[t], out_b[t] = ra[t], rb[t]
+        else:
+            out_a[t], out_b[t] = rb[t], ra[t]
+    return _valid_row(m, w, out_a) and _valid_row(m, w, out_b)
+
+
+@njit(cache=True)
+def _same_pair(a, b, x, y):
+    ab = True
+    ba = True
+    for t in range(len(a)):
+        if a[t] != x[t] or b[t] != y[t]:
+            ab = False
+        if a[t] != y[t] or b[t] != x[t]:
+            ba = False
+    return ab or ba
+
+
+# -- birth and death ----------------------------------------------------------------------
+
+
+@njit(cache=True)
+def propose_birth(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A new track grown from a uniformly drawn unused report."""
+    n_free = _n_free(owner)
+    if n_free == 0:
+        return 0.0, 0, 0
+    pick = np.random.randint(0, n_free)
+    y0 = -1
+    for j in range(len(owner)):
+        if owner[j] < 0:
+            if pick == 0:
+                y0 = j
+                break
+            pick -= 1
+    grown = buf[2]
+    k = grow_sample(m, w, owner, y0, 1, grown)
+    if k == 0:
+        return 0.0, 0, 0
+    log_q = -math.log(n_free) + grow_logprob(m, w, owner, y0, 1, grown, k)
+    buf[0, 0] = y0
+    buf[0, 1:k + 1] = grown[:k]
+    new_rows[0] = _row_from(buf[0], k + 1, w.scans, w.T)
+    return log_q, 0, 1
+
+
+@njit(cache=True)
+def reverse_birth(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Death of the born track: one of the ``ntr`` tracks."""
+    return -math.log(ntr)
+
+
+@njit(cache=True)
+def propose_death(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn track's reports become false alarms."""
+    rem[0] = np.random.randint(0, ntr)
+    return -math.log(ntr), 1, 0
+
+
+@njit(cache=True)
+def reverse_death(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Birth of the dead track again: its first report drawn, the rest grown from it."""
+    n = reports_of(old_rows[0], buf[0])
+    return grow_logprob(m, w, owner, buf[0, 0], 1, buf[0, 1:], n - 1) - math.log(_n_free(owner))
+
+
+# -- split and merge ----------------------------------------------------------------------
+
+
+@njit(cache=True)
+def propose_split(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A track of n >= 4 reports cut after its r-th, r uniform on 2..n-2."""
+    k = np.random.randint(0, ntr)
+    n = reports_of(tr[k], buf[0])
+    if n < 4:
+        return 0.0, 0, 0
+    r = np.random.randint(2, n - 1)
+    rem[0] = k
+    new_rows[0] = _row_from(buf[0], r, w.scans, w.T)
+    new_rows[1] = _row_from(buf[0, r:], n - r, w.scans, w.T)
+    return -math.log(ntr) - math.log(n - 3), 1, 2
+
+
+@njit(cache=True)
+def reverse_split(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Merge of the two pieces: one of the mergeable ordered pairs."""
+    M, _, _ = _n_mergeable(m, w, tr, ntr)
+    return -math.log(M)
+
+
+@njit(cache=True)
+def propose_merge(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn ordered pair (a, b), b's first report reachable from a's last, joined."""
+    M, first, last = _n_mergeable(m, w, tr, ntr)
+    if M == 0:
+        return 0.0, 0, 0
+    pick = np.random.randint(0, M)
+    for a in range(ntr):
+        for b in range(ntr):
+            if a != b and reachable_ij(w.pos, w.scans, last[a], first[b], m.v_bar, m.d_bar):
+                if pick == 0:
+                    rem[0], rem[1] = a, b
+                pick -= 1
+    for t in range(w.T):
+        new_rows[0, t] = max(tr[rem[0], t], tr[rem[1], t])
+    return -math.log(M), 2, 1
+
+
+@njit(cache=True)
+def reverse_merge(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Split of the joined track (n reports) back at the join: one of n - 3 cuts."""
+    n = reports_of(new_rows[0], buf[0])
+    return -math.log(ntr) - math.log(n - 3)
+
+
+# -- extension and reduction --------------------------------------------------------------
+
+
+@njit(cache=True)
+def propose_extension(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn track grown past its last report."""
+    k = np.random.randint(0, ntr)
+    n = reports_of(tr[k], buf[0])
+    grown = buf[2]
+    g = grow_sample(m, w, owner, buf[0, n - 1], n, grown)
+    if g == 0:
+        return 0.0, 0, 0
+    log_q = -math.log(ntr) + grow_logprob(m, w, owner, buf[0, n - 1], n, grown, g)
+    buf[0, n:n + g] = grown[:g]
+    rem[0] = k
+    new_rows[0] = _row_from(buf[0], n + g, w.scans, w.T)
+    return log_q, 1, 1
+
+
+@njit(cache=True)
+def reverse_extension(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Reduction of the extended track (n2 reports) back to its old end: one of n2 - 2 cuts."""
+    n2 = reports_of(new_rows[0], buf[1])
+    return -math.log(ntr) - math.log(n2 - 2)
+
+
+@njit(cache=True)
+def propose_reduction(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A track of n >= 3 reports cut after its r-th, r uniform on 2..n-1."""
+    k = np.random.randint(0, ntr)
+    n = reports_of(tr[k], buf[0])
+    if n < 3:
+        return 0.0, 0, 0
+    r = np.random.randint(2, n)
+    rem[0] = k
+    new_rows[0] = _row_from(buf[0], r, w.scans, w.T)
+    return -math.log(ntr) - math.log(n - 2), 1, 1
+
+
+@njit(cache=True)
+def reverse_reduction(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """Extension of the reduced track (r reports) regrowing exactly the cut reports."""
+    n = reports_of(old_rows[0], buf[0])
+    r = reports_of(new_rows[0], buf[1])
+    return -math.log(ntr) + grow_logprob(m, w, owner, buf[0, r - 1], r, buf[0, r:], n - r)
+
+
+# -- track update (its own reverse) --------------------------------------------------------
+
+
+@njit(cache=True)
+def _update_logq(m, w, owner, old, n_old, new, n_new):
+    """log q of a track update from track ``old`` to ``new`` (both in scan order), summed over
+    every cut r (1..common prefix) that leads there; ``owner`` is that of the state holding
+    ``old``. The move picks r uniformly in 1..n_old and regrows from the r-th report."""
+    common = 0
+    while common < min(n_old, n_new) and old[common] == new[common]:
+        common += 1
+    total = _NEG_INF
+    saved = np.empty(n_old, dtype=np.int64)
+    for k in range(n_old):
+        saved[k] = owner[old[k]]
+    for r in range(1, common + 1):
+        for k in range(r, n_old):
+            owner[old[k]] = -1
+        lp = grow_logprob(m, w, owner, new[r - 1], r, new[r:], n_new - r)
+        for k in range(n_old):
+            owner[old[k]] = saved[k]
+        if lp > _NEG_INF:
+            hi = max(total, lp)
+            total = hi + math.log(math.exp(total - hi) + math.exp(lp - hi))
+    return total - math.log(n_old)
+
+
+@njit(cache=True)
+def propose_update(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn track's reports after its r-th (r uniform on 1..n) regrown."""
+    k = np.random.randint(0, ntr)
+    old, new, grown = buf[0], buf[1], buf[2]
+    n = reports_of(tr[k], old)
+    r = np.random.randint(1, n + 1)
+    for q in range(r, n):
+        owner[old[q]] = -1
+    g = grow_sample(m, w, owner, old[r - 1], r, grown)
+    for q in range(r, n):
+        owner[old[q]] = k
+    new[:r] = old[:r]
+    new[r:r + g] = grown[:g]
+    nb = r + g
+    same = nb == n
+    if same:
+        for q in range(n):
+            if new[q] != old[q]:
+                same = False
+    if nb < 2 or same:
+        return 0.0, 0, 0
+    rem[0] = k
+    new_rows[0] = _row_from(new, nb, w.scans, w.T)
+    return -math.log(ntr) + _update_logq(m, w, owner, old, n, new, nb), 1, 1
+
+
+@njit(cache=True)
+def reverse_update(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """The update that turns the new track back into the old one."""
+    n = reports_of(old_rows[0], buf[0])
+    n2 = reports_of(new_rows[0], buf[1])
+    return -math.log(ntr) + _update_logq(m, w, owner, buf[1], n2, buf[0], n)
+
+
+# -- track switch (its own reverse) --------------------------------------------------------
+
+
+@njit(cache=True)
+def _switch_routes(m, w, ra, rb, xa, xb):
+    """How many cut scans c in 0..T-2 turn the pair (ra, rb) into the pair {xa, xb}."""
+    oa = np.empty(w.T, dtype=np.int64)
+    ob = np.empty(w.T, dtype=np.int64)
+    routes = 0
+    for c in range(w.T - 1):
+        if _swap(m, w, ra, rb, c, oa, ob) and _same_pair(oa, ob, xa, xb):
+            routes += 1
+    return routes
+
+
+@njit(cache=True)
+def propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """An unordered pair of tracks and a cut scan c uniform on 0..T-2: their tails exchanged."""
+    a = np.random.randint(0, ntr)
+    b = np.random.randint(0, ntr - 1)
+    if b >= a:
+        b += 1
+    c = np.random.randint(0, w.T - 1)
+    if not _swap(m, w, tr[a], tr[b], c, buf[0], buf[1]) or _same_pair(buf[0], buf[1], tr[a], tr[b]):
+        return 0.0, 0, 0
+    routes = _switch_routes(m, w, tr[a], tr[b], buf[0], buf[1])
+    rem[0], rem[1] = a, b
+    new_rows[0] = buf[0]
+    new_rows[1] = buf[1]
+    return math.log(2.0 / (ntr * (ntr - 1))) + math.log(routes / (w.T - 1)), 2, 2
+
+
+@njit(cache=True)
+def reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """The switch of the new pair back to the old one, over every cut that does it."""
+    routes = _switch_routes(m, w, new_rows[0], new_rows[1], old_rows[0], old_rows[1])
+    return math.log(2.0 / (ntr * (ntr - 1))) + math.log(routes / (w.T - 1))
+
+
+# -- by move type --------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def propose(move, m, w, tr, ntr, owner, rem, new_rows, buf):
+    """``propose_<move>``."""
+    if move == BIRTH:
+        return propose_birth(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == DEATH:
+        return propose_death(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == SPLIT:
+        return propose_split(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == MERGE:
+        return propose_merge(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == EXTENSION:
+        return propose_extension(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == REDUCTION:
+        return propose_reduction(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == UPDATE:
+        return propose_update(m, w, tr, ntr, owner, rem, new_rows, buf)
+    return propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf)
+
+
+@njit(cache=True)
+def reverse(move, m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """``reverse_<move>``, in the proposed state."""
+    if move == BIRTH:
+        return reverse_birth(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == DEATH:
+        return reverse_death(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == SPLIT:
+        return reverse_split(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == MERGE:
+        return reverse_merge(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == EXTENSION:
+        return reverse_extension(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == REDUCTION:
+        return reverse_reduction(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == UPDATE:
+        return reverse_update(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    return reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf)
