@@ -4,46 +4,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
-import tempfile
 from collections.abc import Callable
-from contextlib import contextmanager
 from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from pegsn import config as configuration
+from pegsn import output
 from pegsn.errors import PegsnError
 from pegsn.progress import scan_progress, stderr
 
-#: Written into every output folder, so that a later run may replace that folder and no other.
-MARKER = ".pegsn-output"
-
-
-def check_output(out: Path) -> None:
-    """Refuse an ``--out`` that is a file, or a non-empty folder that pegsn did not write."""
-    if out.exists() and not out.is_dir():
-        raise PegsnError(f"--out {out}: is a file; name a new folder or one pegsn wrote")
-    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
-        raise PegsnError(f"--out {out}: a non-empty folder that pegsn did not write; name a new or empty folder")
-
-
-@contextmanager
-def staged_output(out: Path):
-    """Yield a scratch folder beside ``out`` that replaces ``out`` only if the block succeeds."""
-    check_output(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
-    try:
-        yield scratch
-    except BaseException:
-        shutil.rmtree(scratch, ignore_errors=True)
-        raise
-    (scratch / MARKER).write_text("written by pegsn; a later run with the same --out replaces this folder\n")
-    if out.exists():
-        shutil.rmtree(out)
-    scratch.rename(out)
+def _out(given: str | None, default: Path) -> Path:
+    """The ``--out`` folder as given (checked now, so even an empty name is refused), or the default."""
+    return output.check_folder(given) if given is not None else default
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -56,18 +30,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = configuration.load(args.config, args.set, args.seed, force=args.force)
     if args.animate:
         movie_writer(args.animate)
-    out = Path(args.out) if args.out else Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}"
-    check_output(out)
+    out = _out(args.out, Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}")
     # A bare file name goes into the output folder; a path with a folder goes where it says.
     movie = Path(args.animate) if args.animate else None
     beside = movie is not None and movie.parent != Path(".")
-    if beside and movie.is_dir():
-        raise PegsnError(f"--animate {movie}: is a folder; name a file ending in .gif or .mp4")
-    with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
-        result = run(config, on_scan=on_scan)
-    summary = result.summary()
+    if beside:
+        output.check_file(movie, flag="--animate")
     extent = {"width": config.region.width, "height": config.region.height}
-    with staged_output(out) as folder:
+    with output.staged(out) as folder:
+        with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
+            result = run(config, on_scan=on_scan)
+        summary = result.summary()
         (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (folder / "config.toml").write_text(config.to_toml())
         files = [plot_game(result, folder / "game.png", **extent).name,
@@ -90,14 +63,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _write_beside(path: Path, write: Callable[[Path], Path]) -> Path:
     """Write a file outside the output folder through a temporary name, so nothing is half-written."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    scratch = path.with_name(f".{path.stem}.partial{path.suffix}")
-    try:
+    with output.staged_file(path, flag="--animate") as scratch:
         write(scratch)
-    except BaseException:
-        scratch.unlink(missing_ok=True)
-        raise
-    scratch.replace(path)
     return path
 
 
@@ -107,8 +74,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
     registry = figures()
     if args.name not in registry:
         raise PegsnError(f"figure: unknown name {args.name!r}; choose one of {', '.join(sorted(registry))}")
-    out = Path(args.out) if args.out else Path("runs") / args.name
-    with staged_output(out) as folder:
+    out = _out(args.out, Path("runs") / args.name)
+    with output.staged(out) as folder:
         written = registry[args.name](folder, args.seed)
     stderr.print(f"{args.name}: wrote " + ", ".join(str(out / path.relative_to(folder)) for path in written))
     return 0
@@ -118,7 +85,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from pegsn.experiments.sweep import load_sweep, run_sweep
 
     sweep = load_sweep(args.sweep, force=args.force)
-    out = Path(args.out) if args.out else Path("runs") / "sweeps" / Path(args.sweep).stem
+    out = _out(args.out, Path("runs") / "sweeps" / Path(args.sweep).stem)
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                         progress=not args.quiet)
     for line in outcome.errors[:5]:
@@ -136,10 +103,10 @@ def cmd_avoidance(args: argparse.Namespace) -> int:
                          f"{', '.join(avoidance.SCENARIOS)}")
     if args.seeds < 1:
         raise PegsnError(f"--seeds: must be >= 1, got {args.seeds}")
-    out = Path(args.out) if args.out else Path("runs") / f"avoidance-{args.scenario}"
+    out = _out(args.out, Path("runs") / f"avoidance-{args.scenario}")
     columns = (TextColumn(args.scenario), BarColumn(), TextColumn("{task.completed}/{task.total} games"),
                TimeElapsedColumn())
-    with Progress(*columns, console=stderr, transient=True) as bar, staged_output(out) as folder:
+    with output.staged(out) as folder, Progress(*columns, console=stderr, transient=True) as bar:
         def progress(total: int):
             task = bar.add_task(args.scenario, total=total)
             return lambda: bar.advance(task)
@@ -162,8 +129,8 @@ def cmd_report(args: argparse.Namespace) -> int:
         except ValueError:
             raise PegsnError(f"--pair {text}: expected two point numbers A,B") from None
         pairs.append((a, b))
-    out = Path(args.out) if args.out else Path(args.results).parent / "report"
-    with staged_output(out) as folder:
+    out = _out(args.out, Path(args.results).parent / "report")
+    with output.staged(out, inputs=[Path(args.results)]) as folder:
         report = make_report(results, folder, by=args.by, pairs=pairs)
     for table in rich_tables(report):
         Console().print(table)

@@ -50,11 +50,13 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 import pegsn
 from pegsn import config as configuration
+from pegsn import output
 from pegsn.config import Config
 from pegsn.errors import PegsnError
 
 RESULTS = "results.parquet"
 PARTS = "parts"
+SWEEP_FILE = "sweep.toml"
 SPEC_METADATA_KEY = b"pegsn.sweep"
 #: Bookkeeping columns of every row, before the overrides and the metrics.
 HEAD = ("point", "label", "seed", "config_hash", "version", "error")
@@ -353,7 +355,7 @@ def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None, scheduler:
     ``client``: an open ``distributed.Client`` to use (else one is made from ``workers`` /
     ``scheduler``). ``on_row(row)`` is called on the client for each finished game.
     """
-    out = Path(out)
+    out = output.check_folder(out)
     store = ResultStore(out, {SPEC_METADATA_KEY: sweep.spec.model_dump_json(by_alias=True).encode()})
     if store.exists() and not resume:
         raise PegsnError(f"--out {out}: already holds sweep results; pass --resume or choose another folder")
@@ -362,9 +364,9 @@ def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None, scheduler:
     outcome = SweepOutcome(results=store.results, skipped=len(sweep.games) - len(todo))
     start = time.perf_counter()
     with nullcontext(client) if client is not None or not todo else dask_client(workers, scheduler) as active:
-        out.mkdir(parents=True, exist_ok=True)
+        output.claim(out, files=(RESULTS, PARTS, SWEEP_FILE))
         if sweep.text:
-            (out / "sweep.toml").write_text(sweep.text)
+            (out / SWEEP_FILE).write_text(sweep.text)
         try:
             if todo:
                 outcome.workers = len(active.scheduler_info()["workers"])
