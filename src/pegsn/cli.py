@@ -36,10 +36,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     beside = movie is not None and movie.parent != Path(".")
     if beside:
         output.check_file(movie, flag="--animate")
-    extent = {"width": config.region.width, "height": config.region.height}
+    extent = {"width": config.region.width, "height": config.region.height,
+              "obstacles": config.following.obstacles}
     with output.staged(out) as folder:
         with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
-            result = run(config, on_scan=on_scan)
+            result = run(config, on_scan=None if on_scan is None else lambda game: on_scan(game.t))
         summary = result.summary()
         (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (folder / "config.toml").write_text(config.to_toml())
