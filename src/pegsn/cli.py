@@ -69,6 +69,10 @@ def _write_beside(path: Path, write: Callable[[Path], Path]) -> Path:
     return path
 
 
+#: The figures that play a Monte Carlo sweep, and take ``--seeds`` and ``--workers``.
+MONTE_CARLO_FIGURES = ("sn-value", "fast-evaders")
+
+
 def cmd_figure(args: argparse.Namespace) -> int:
     from pegsn.experiments import figures
 
@@ -76,8 +80,13 @@ def cmd_figure(args: argparse.Namespace) -> int:
     if args.name not in registry:
         raise PegsnError(f"figure: unknown name {args.name!r}; choose one of {', '.join(sorted(registry))}")
     out = _out(args.out, Path("runs") / args.name)
+    extra = {key: getattr(args, key) for key in ("seeds", "workers") if getattr(args, key) is not None}
+    if extra and args.name not in MONTE_CARLO_FIGURES:
+        raise PegsnError(f"--{next(iter(extra))}: only {' and '.join(MONTE_CARLO_FIGURES)} take it, not {args.name}")
+    if any(value < 1 for value in extra.values()):
+        raise PegsnError(f"--{next(k for k, v in extra.items() if v < 1)}: must be >= 1")
     with output.staged(out) as folder:
-        written = registry[args.name](folder, args.seed)
+        written = registry[args.name](folder, args.seed, **extra)
     stderr.print(f"{args.name}: wrote " + ", ".join(str(out / path.relative_to(folder)) for path in written))
     return 0
 
@@ -179,9 +188,12 @@ def parser() -> argparse.ArgumentParser:
                             "the output folder, a path where it says (default game.gif)")
     run_parser.set_defaults(handler=cmd_run)
     figure_parser = commands.add_parser("figure", help="reproduce one of the paper's figures")
-    figure_parser.add_argument("name", help="fig4, fig5, fig6, assignment-ratio, swap, cross3 or ring")
+    figure_parser.add_argument("name", help="fig4, fig5, fig6, assignment-ratio, swap, cross3, ring, "
+                               "sn-value or fast-evaders")
     figure_parser.add_argument("--out", help="output folder (default runs/NAME)")
     figure_parser.add_argument("--seed", type=int, default=0)
+    figure_parser.add_argument("--seeds", type=int, help="sn-value, fast-evaders: paired seeds per point (default 100)")
+    figure_parser.add_argument("--workers", type=int, help="sn-value, fast-evaders: local worker processes (default 1)")
     figure_parser.set_defaults(handler=cmd_figure)
     sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask")
     sweep_parser.add_argument("sweep", help="sweep TOML file (base config, grid or points, seeds)")
