@@ -27,13 +27,13 @@ def rows_for(name: str, captured) -> list[dict]:
         caught, t = captured(game.point, game.seed)
         evaders = game.config.evaders.count
         rows.append({**game.head(), "captured": caught, "evaders": evaders, "all_captured": caught == evaders,
-                     "time_to_capture_all": t if caught == evaders else None, "duration_s": 120.0})
+                     "time_to_capture_all": t if caught == evaders else None, "duration_s": 60.0})
     return rows
 
 
-def test_summary_intervals_count_unfinished_games_at_their_duration():
+def test_summary_intervals_count_unfinished_games_at_the_horizon():
     rows = rows_for("sn-value", lambda point, seed: (5, 40.0 + seed) if seed == 0 else (4, None))
-    first = oq.summarise(rows)[0]
+    first = oq.summarise(rows, 120.0)[0]
     assert first["n"] == 2 and first["seeds"] == [0, 1]
     assert first["time_to_capture_all"]["mean"] == pytest.approx((40.0 + 120.0) / 2)
     assert first["fraction_captured"]["mean"] == pytest.approx(0.9)
@@ -64,7 +64,7 @@ def test_the_sn_value_sentence_reads_the_nodes_worth_a_metre(tmp_path):
 
 def test_the_fast_evaders_figure_draws_every_point(tmp_path):
     rows = rows_for("fast-evaders", lambda point, seed: (2, 50.0) if point % 2 else (1, None))
-    summary = oq.summarise(rows)
+    summary = oq.summarise(rows, 120.0)
     assert len(summary) == 56
     written = oq.draw_fast_evaders(summary, tmp_path)
     assert "four pursuers per evader" in json.loads(written[1].read_text())["sentence"]

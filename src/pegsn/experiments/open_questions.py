@@ -15,7 +15,7 @@ Each figure is the sweep of the same name in ``examples/sweeps/`` (:data:`SWEEPS
 specification; ``pegsn sweep`` runs it on Dask like any other study), played here through
 :func:`pegsn.experiments.sweep.run_sweep` and summarised per point: the mean fraction captured and
 the mean time to capture all with Student-t 95% intervals (:func:`~pegsn.experiments.report.mean_interval`;
-a game that does not capture all counts at its duration, so the time is a lower bound where
+a game that does not capture all counts at the horizon, so the time is a lower bound where
 ``all_captured < 1``), and the share of games that captured all. The figure writes ``NAME.png``,
 ``NAME.json`` (every point and interval), ``NAME.md`` (a table) and the sweep's rows.
 """
@@ -67,9 +67,10 @@ def spec(name: str, seeds: int | None = None, seed_start: int = 0) -> SweepSpec:
     return SweepSpec.model_validate(data)
 
 
-def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def summarise(rows: list[dict[str, Any]], horizon_s: float) -> list[dict[str, Any]]:
     """One entry per point: its overrides, n, and the intervals of the fraction captured, of the time
-    to capture all (a game that did not counts at its duration), and the share that captured all."""
+    to capture all (a game that did not counts at the horizon ``horizon_s``, also when it ended sooner
+    because its evaders escaped), and the share that captured all."""
     points: dict[int, list[dict[str, Any]]] = {}
     for row in rows:
         if row["error"] is None:
@@ -77,7 +78,7 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for point, games in sorted(points.items()):
         fraction = np.array([g["captured"] / max(g["evaders"], 1) for g in games])
-        time_all = np.array([g["time_to_capture_all"] if g["time_to_capture_all"] is not None else g["duration_s"]
+        time_all = np.array([g["time_to_capture_all"] if g["time_to_capture_all"] is not None else horizon_s
                              for g in games])
         everyone = np.array([float(g["all_captured"]) for g in games])
         overrides = {k: v for k, v in games[0].items() if "." in k}
@@ -167,7 +168,7 @@ def draw_sn_value(summary: list[dict[str, Any]], out: Path) -> list[Path]:
         ax.set_xlabel("network nodes (0: on-board sensing only, range 10 m)")
     for ax in axes[:, 1]:
         ax.set_xlabel("on-board range [m] (0: the 400-node network only)")
-    axes[0, 0].set_ylabel("time to capture all [s] (not all: the duration)")
+    axes[0, 0].set_ylabel("time to capture all [s] (not all: the horizon)")
     axes[1, 0].set_ylabel("fraction captured")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
@@ -218,7 +219,7 @@ def draw_fast_evaders(summary: list[dict[str, Any]], out: Path) -> list[Path]:
         axes[0, col].set_title(f"{edges} region", fontsize=9)
         axes[1, col].set_xlabel("evaders' speed and acceleration / the pursuers'")
     axes[0, 0].set_ylabel("fraction captured")
-    axes[1, 0].set_ylabel("time to capture all [s] (not all: the duration)")
+    axes[1, 0].set_ylabel("time to capture all [s] (not all: the horizon)")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
     axes[0, 1].legend(fontsize=7)
@@ -236,7 +237,8 @@ def make(name: str, out: Path, seed: int, seeds: int | None = None, workers: int
 
     outcome = run_sweep(build_sweep(spec(name, seeds, seed)), out / "sweep", workers=workers, progress=True)
     draw = draw_sn_value if name == "sn-value" else draw_fast_evaders
-    return [outcome.results] + draw(summarise(load_results(outcome.results).rows), out)
+    rows = load_results(outcome.results).rows
+    return [outcome.results] + draw(summarise(rows, SWEEPS[name]["set"]["sim.duration_s"]), out)
 
 
 def _axes():
