@@ -5,10 +5,86 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pegsn.control import axis_time, bang_bang, corner_claim, robust_min_time, switching_function
+from pegsn.config import ControlConfig
+from pegsn.control import axis_time, bang_bang, corner_claim, make_controller, robust_min_time, switching_function
 from pegsn.control.robust import input_levels, uncertainty_offsets
 
 BOUNDS = [(0.05, 0.5, 0.1), (0.5, 0.0, 1.0), (0.0, 2.0, 1.0), (2.0, 0.0, 0.0), (1.0, 5.0, 0.1)]
+
+
+def _rest_time(e, v, u):
+    """Minimum time to rest at the origin for e' = v, v' = u, |u| <= U, written from the bang-bang
+    solution and not through pegsn: on side sigma = sign(e + v|v| / 2U) of the switching curve the
+    input is -sigma U, then +sigma U, and T = (sigma v + 2 sqrt(v^2 / 2 + sigma U e)) / U."""
+    sigma = np.where(e + v * np.abs(v) / (2 * u) >= 0, 1.0, -1.0)
+    return (sigma * v + 2 * np.sqrt(np.maximum(v * v / 2 + sigma * u * e, 0.0))) / u
+
+
+def _brute_min_max(e_hat, v_hat, u_max, *, dt, w, z, n, inputs, grid=9):
+    """(19) by brute force: for every candidate input (m, p) and every (z, n, w) on a grid x grid x grid
+    lattice of the noise box (vertices included), the true error e = e^ - z, v = v^ - n is stepped
+    through (15)-(18) with the disturbance w and timed by :func:`_rest_time`. Returns the worst time
+    per state and input, (m, p)."""
+    side = np.linspace(-1.0, 1.0, grid)
+    zz, nn, ww = (a.ravel() for a in np.meshgrid(side * z, side * n, side * w, indexing="ij"))
+    e = e_hat[:, None, None] - zz
+    v = v_hat[:, None, None] - nn
+    a = inputs[None, :, None] + ww
+    e_next, v_next = e + v * dt + 0.5 * a * dt * dt, v + a * dt
+    return _rest_time(e_next, v_next, u_max).max(axis=-1)
+
+
+def test_the_closed_form_rest_time_of_the_oracle_is_the_corrected_13():
+    rng = np.random.default_rng(3)
+    e, v = rng.uniform(-20, 20, 2000), rng.uniform(-3, 3, 2000)
+    np.testing.assert_allclose(_rest_time(e, v, 0.5), axis_time(e, v, 0.5), rtol=1e-9, atol=1e-9)
+
+
+def _states(seed, m=200):
+    """Errors near the switching curve, where the bounds change the choice, and far from it."""
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(-2, 2, m)
+    e = -v * np.abs(v) / (2 * 0.5) + rng.normal(0, 0.5, m) * np.where(np.arange(m) % 4, 1.0, 20.0)
+    return e, v
+
+
+@pytest.mark.parametrize("levels, max_over", [(3, "corners"), (11, "corners"), (11, "vertices")])
+@pytest.mark.parametrize("dt", [0.1, 1.0])
+@pytest.mark.parametrize("w, z, n", BOUNDS)
+def test_the_law_is_the_brute_force_min_max_of_19(w, z, n, dt, levels, max_over):
+    """The input the law picks attains the brute-force min over U_q of the max over the noise box,
+    an oracle that steps the true error itself (not through worst_case_time or the offsets).
+
+    Fails against these deliberate bugs (each tried): the corners taken as (e+, v-) and (e-, v+)
+    (the bounding box's mixed corners), the ``N T_d`` term or the ``W T_d^2 / 2`` term dropped from
+    the corner offset, the nominal step without ``u T_d^2 / 2``, argmax for argmin."""
+    e, v = _states(int(100 * w + 10 * z + n + dt + levels))
+    u_max = 0.5
+    inputs = u_max * input_levels(levels)
+    worst = _brute_min_max(e, v, u_max, dt=dt, w=w, z=z, n=n, inputs=inputs)
+    u = robust_min_time(e, v, u_max, dt=dt, w=w, z=z, n=n, levels=levels, max_over=max_over)
+    chosen = worst[np.arange(len(e)), np.argmin(np.abs(inputs[None, :] - u[:, None]), axis=1)]
+    np.testing.assert_allclose(chosen, worst.min(axis=1), rtol=1e-9, atol=1e-9)
+
+
+def test_the_factory_passes_w_z_n_and_the_levels_to_the_law():
+    """``make_controller`` for ``control.method = robust``: its output is the brute-force min-max
+    under the configuration's own W, Z, N and p, on states where these bounds change the choice
+    (the same law with W = Z = N = 0, or with the default bounds, picks otherwise on some of them).
+    Fails against a factory that drops W, Z, N (checked) or the levels."""
+    control = ControlConfig(method="robust", w_bound=0.3, z_bound=2.0, n_bound=0.4, levels=7)
+    dt, u_max = 0.1, 0.5
+    e, v = _states(9)
+    u = make_controller(control, dt)(e[:, None], v[:, None], u_max)[:, 0]
+    inputs = u_max * input_levels(7)
+    worst = _brute_min_max(e, v, u_max, dt=dt, w=0.3, z=2.0, n=0.4, inputs=inputs)
+    assert set(np.round(u / u_max, 12)) <= set(np.round(inputs / u_max, 12))
+    chosen = worst[np.arange(len(e)), np.argmin(np.abs(inputs[None, :] - u[:, None]), axis=1)]
+    np.testing.assert_allclose(chosen, worst.min(axis=1), rtol=1e-9, atol=1e-9)
+    for w, z, n in ((0.0, 0.0, 0.0), (ControlConfig().w_bound, ControlConfig().z_bound, ControlConfig().n_bound)):
+        other = robust_min_time(e, v, u_max, dt=dt, w=w, z=z, n=n, levels=7)
+        other_worst = worst[np.arange(len(e)), np.argmin(np.abs(inputs[None, :] - other[:, None]), axis=1)]
+        assert np.any(other_worst > worst.min(axis=1) + 1e-6)  # these states separate the bounds
 
 
 @pytest.mark.parametrize("dt", [0.1, 1.0])

@@ -5,7 +5,7 @@ import pytest
 
 from pegsn import config
 from pegsn.sim import run
-from pegsn.sim.game import captures_at, component_rngs
+from pegsn.sim.game import STREAMS, SafetyCounter, captures_at, component_rngs
 
 SMALL = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
 
@@ -39,16 +39,113 @@ def test_common_random_numbers_across_assignment_methods():
 
 
 def test_component_streams_are_independent():
-    rngs = component_rngs(0)
-    draws = {name: rng.random() for name, rng in rngs.items()}
-    assert len(set(draws.values())) == len(draws)
+    """Drawing from one component's stream leaves every other stream's draws unchanged, no two
+    streams repeat each other, and their draws are uncorrelated (|r| < 5 / sqrt(n) at n = 20,000).
+    Fails against one generator shared by all components (checked: the consumed stream shifts the
+    others) and against children spawned from one SeedSequence each (identical streams)."""
+    n = 20_000
+    fresh = {name: rng.random(n) for name, rng in component_rngs(0).items()}
+    for used in STREAMS:
+        rngs = component_rngs(0)
+        rngs[used].random(1000)
+        for name in STREAMS:
+            if name != used:
+                np.testing.assert_array_equal(rngs[name].random(n), fresh[name])
+    correlation = np.corrcoef(np.array([fresh[name] for name in STREAMS]))
+    assert np.abs(correlation[np.triu_indices(len(STREAMS), 1)]).max() < 5 / np.sqrt(n)
+    assert not np.array_equal(component_rngs(1)["evaders"].random(8), fresh["evaders"][:8])
 
 
-def test_capture_rule_needs_position_and_velocity_together():
-    pursuers = np.array([[0.0, 0, 0, 0], [10.0, 0, 1, 0]])
-    evaders = np.array([[1.0, 0, 1.0, 0], [10.5, 0, 1.2, 0], [0.5, 0, 0.1, 0]])
-    assert captures_at(pursuers, evaders, radius=2.0, speed=0.5) == [(0, 2), (1, 1)]
-    assert captures_at(pursuers, evaders, radius=0.1, speed=0.5) == []
+# Definition 1's capture rule, on cases that separate each of its conditions. Each case was run
+# against a mutant of captures_at and fails it: the velocity condition dropped, the speed
+# tolerance doubled, the radius test made strict or loosened, one pursuer collecting several
+# evaders in a step, an evader going to a farther pursuer (pairs taken in index order).
+
+def _at(position, velocity=(0.0, 0.0)):
+    return [*position, *velocity]
+
+
+def test_capture_needs_the_velocity_condition_on_its_own():
+    """Same place, too fast: no capture. The evader sits 0.5 m from the pursuer, well inside the
+    radius, and only its relative speed (0.9 m/s > 0.5) keeps it free."""
+    pursuer = np.array([_at((0.0, 0.0))])
+    assert captures_at(pursuer, np.array([_at((0.5, 0.0), (0.9, 0.0))]), radius=2.0, speed=0.5) == []
+    assert captures_at(pursuer, np.array([_at((0.5, 0.0), (0.0, 0.45))]), radius=2.0, speed=0.5) == [(0, 0)]
+
+
+def test_capture_needs_the_position_condition_on_its_own():
+    """Same velocity, too far: no capture."""
+    pursuer = np.array([_at((0.0, 0.0), (0.3, 0.1))])
+    assert captures_at(pursuer, np.array([_at((0.0, 2.1), (0.3, 0.1))]), radius=2.0, speed=0.5) == []
+
+
+@pytest.mark.parametrize("dv, caught", [(0.5, True), (0.55, False), (0.75, False), (0.99, False)])
+def test_the_speed_tolerance_is_exactly_capture_speed(dv, caught):
+    """|dv| <= capture_speed, boundary included; 0.55-0.99 m/s (within twice the tolerance) is free."""
+    got = captures_at(np.array([_at((0.0, 0.0))]), np.array([_at((1.0, 0.0), (0.0, dv))]), radius=2.0, speed=0.5)
+    assert got == ([(0, 0)] if caught else [])
+
+
+@pytest.mark.parametrize("dp, caught", [(2.0, True), (2.05, False), (3.9, False)])
+def test_the_radius_is_exactly_capture_radius(dp, caught):
+    got = captures_at(np.array([_at((0.0, 0.0))]), np.array([_at((0.0, dp))]), radius=2.0, speed=0.5)
+    assert got == ([(0, 0)] if caught else [])
+
+
+def test_one_pursuer_collects_at_most_one_evader_per_step_the_nearest():
+    pursuer = np.array([_at((10.0, 10.0))])
+    evaders = np.array([_at((11.5, 10.0)), _at((10.0, 10.4)), _at((9.0, 9.0))])  # all three qualify
+    assert captures_at(pursuer, evaders, radius=2.0, speed=0.5) == [(0, 1)]
+
+
+def test_an_evader_goes_to_the_nearest_qualifying_pursuer_and_pairs_go_nearest_first():
+    """Pursuer 0 qualifies for both evaders, pursuer 1 only for evader 0 and is nearer to it: the
+    nearest pair (1, 0) goes first, so pursuer 0 takes evader 1. Index order would give (0, 0) and
+    leave evader 1 free; a too-fast pursuer 2 sits nearest of all and takes nothing."""
+    pursuers = np.array([_at((0.0, 0.0)), _at((1.2, 0.0)), _at((1.0, 0.1), (0.8, 0.0))])
+    evaders = np.array([_at((1.0, 0.0)), _at((-1.5, 0.0))])
+    assert captures_at(pursuers, evaders, radius=2.0, speed=0.5) == [(1, 0), (0, 1)]
+
+
+def test_two_pursuers_on_one_evader_capture_it_once():
+    pursuers = np.array([_at((0.0, 0.0)), _at((0.0, 1.0))])
+    assert captures_at(pursuers, np.array([_at((0.0, 0.7))]), radius=2.0, speed=0.5) == [(1, 0)]
+
+
+def test_no_pursuers_or_no_evaders_no_pairs():
+    assert captures_at(np.zeros((0, 4)), np.zeros((3, 4)), radius=2.0, speed=0.5) == []
+    assert captures_at(np.zeros((3, 4)), np.zeros((0, 4)), radius=2.0, speed=0.5) == []
+
+
+def _positions(*xy):
+    return np.array([[*p, 0.0, 0.0] for p in xy])
+
+
+def test_a_collision_is_counted_once_per_entry_into_the_safe_ball():
+    """Pair (0, 1) is inside epsilon for three steps, leaves, and comes back for two: 2 collisions.
+    Counting every step gives 5 (checked against that mutant); a pair exactly at epsilon is not inside."""
+    counter = SafetyCounter(3, safe_distance=1.0)
+    far = (50.0, 50.0)
+    gaps = [3.0, 0.9, 0.5, 0.8, 1.0, 2.0, 0.99, 0.3, 4.0]
+    for gap in gaps:
+        counter.step(_positions((0.0, 0.0), (gap, 0.0), far))
+    assert counter.collisions == 2
+    assert counter.min_separation == pytest.approx(0.3)
+
+
+def test_collisions_of_different_pairs_count_separately_even_when_simultaneous():
+    counter = SafetyCounter(4, safe_distance=1.0)
+    counter.step(_positions((0, 0), (5, 0), (10, 0), (15, 0)))
+    counter.step(_positions((0, 0), (0.5, 0), (10, 0), (10.2, 0)))  # pairs (0, 1) and (2, 3) enter
+    counter.step(_positions((0, 0), (0.6, 0), (10, 0), (10.2, 0)))  # both stay inside: nothing new
+    counter.step(_positions((0.4, 0), (0.6, 0), (10, 0), (10.2, 0)))  # ... (0, 1) stays, nothing new
+    assert counter.collisions == 2 and counter.min_separation == pytest.approx(0.2)
+
+
+def test_one_pursuer_has_no_pairs():
+    counter = SafetyCounter(1, safe_distance=1.0)
+    counter.step(_positions((0.0, 0.0)))
+    assert counter.collisions == 0 and counter.min_separation == np.inf
 
 
 def test_no_evaders_no_captures():
