@@ -1,10 +1,12 @@
 """Greedy / bottleneck statistics and the idealised chase they fly."""
 
+import itertools
+
 import numpy as np
-import pytest
+import scipy.stats
 
 from pegsn.control import time_to_capture_matrix
-from pegsn.experiments.assignment_ratio import ChaseSetup, chase, ratio_statistics
+from pegsn.experiments.assignment_ratio import ChaseSetup, chase, instances, ratio_statistics
 
 
 def test_chase_captures_near_the_minimum_time():
@@ -18,11 +20,29 @@ def test_chase_captures_near_the_minimum_time():
     assert t_c - 0.5 <= caught[0, 0] <= t_c + 2 * setup.dt_s
 
 
-def test_model_ratio_is_never_below_one_and_summaries_are_consistent():
-    stats = ratio_statistics(5, 40, seed=1)
-    assert stats["model"]["fraction_below_1"] == 0.0 and stats["model"]["mean"] >= 1.0
-    assert stats["model"]["count"] == 40
-    assert stats["realised"]["count"] + max(stats["realised_uncaptured"].values()) >= 40
-    low, high = stats["model"]["ci95"]
-    assert low <= stats["model"]["mean"] <= high
-    assert stats["_model"].mean() == pytest.approx(stats["model"]["mean"])
+def test_model_ratio_is_never_below_one_and_its_interval_is_the_t_interval():
+    """The model ratio of every instance is recomputed by brute force (greedy written out, the
+    bottleneck over all 5! orders) on the same instances, and the reported interval is the 95%
+    Student t interval (scipy). Fails against the greedy and bottleneck values swapped, against
+    an interval of z = 1.96 or of the standard deviation instead of the standard error."""
+    n, count = 5, 40
+    stats = ratio_statistics(n, count, seed=1)
+    setup = ChaseSetup()
+    pursuers, evaders = instances(setup, n, count, np.random.default_rng([1, n]))
+    orders = np.array(list(itertools.permutations(range(n))))
+    expected = []
+    for p, e in zip(pursuers, evaders):
+        cost = time_to_capture_matrix(p, e, np.zeros(n), 0.0, setup.u_max)
+        free, worst = cost.copy(), 0.0
+        for _ in range(n):
+            i, j = np.unravel_index(np.argmin(free), free.shape)
+            worst = max(worst, cost[i, j])
+            free[i, :] = free[:, j] = np.inf
+        expected.append(worst / cost[np.arange(n), orders].max(axis=1).min())
+    np.testing.assert_allclose(stats["_model"], expected, rtol=1e-12)
+    assert stats["model"]["fraction_below_1"] == 0.0 and stats["model"]["fraction_above_1"] > 0.2
+    assert stats["model"]["count"] == count
+    assert stats["realised"]["count"] + max(stats["realised_uncaptured"].values()) >= count
+    half = scipy.stats.t.ppf(0.975, count - 1) * np.std(expected, ddof=1) / np.sqrt(count)
+    np.testing.assert_allclose(stats["model"]["ci95"], [np.mean(expected) - half, np.mean(expected) + half],
+                               rtol=1e-9)

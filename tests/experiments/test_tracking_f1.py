@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from pegsn.experiments.tracking_f1 import SCANS, f1, links_of_tracks, one_case, scene, true_links
 
@@ -32,6 +33,12 @@ def test_scene_counts_match_p_d_and_the_false_alarm_rate():
 
 
 def test_one_case_is_reproducible_and_the_chain_helps_at_k_10():
+    """MCMCDA improves on its nearest-neighbour seed: over cases 0-9 at K = 10 (5,000 samples) the
+    paired 95% t interval of F1(MCMCDA) - F1(NN) lies above 0 (measured: it helps in every case,
+    by 0.001 to 0.17). Fails against a chain whose result is its seed (checked)."""
     a = one_case(10, seed=0, samples=5000)
     assert a == one_case(10, seed=0, samples=5000)
-    assert 0.0 <= a["f1_nn"] <= 1.0 and a["f1_mcmcda"] >= a["f1_nn"] - 0.05
+    gain = [one_case(10, seed=seed, samples=5000) for seed in range(10)]
+    gain = np.array([case["f1_mcmcda"] - case["f1_nn"] for case in gain])
+    half = scipy.stats.t.ppf(0.975, len(gain) - 1) * gain.std(ddof=1) / np.sqrt(len(gain))
+    assert gain.mean() - half > 0, gain

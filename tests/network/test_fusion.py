@@ -51,13 +51,40 @@ def test_nothing_reported_nothing_fused():
     assert leaders.shape == (0,) and estimates.shape == (0, 2)
 
 
-def test_fused_error_is_unbiased_and_tighter_than_the_trackers_r():
-    """Objects uniform over a grid cell (the grid's period), far from the border and from each other.
+def _variance_and_se(e):
+    """Per-axis sample variance and its standard error from the sample fourth moment (heavy tails)."""
+    var = e.var(axis=0, ddof=1)
+    return var, np.sqrt((((e - e.mean(axis=0)) ** 4).mean(axis=0) - var**2) / len(e))
 
-    Measured (seed 0, 20,428 fused reports): per-axis error variance 0.458 and
-    0.473 m^2, i.e. 0.29 and 0.30 of R = R_s^2/16; the error has heavy tails
-    (kurtosis ~11: some estimates come from a single node), so the standard
-    error of the variance comes from the sample fourth moment, not chi-square.
+
+def _lone_target_errors(n, rng, spacing=5.0):
+    """The error of the fused estimate for one lone object, uniform over a cell of an unbounded square
+    lattice of nodes, computed from section II.A directly: each node within R_s detects with p_d,
+    reads beta / (1 + gamma d^alpha) + N(0, 1) and reports when z >= eta; the reporting nodes all lie
+    within 2 R_s of each other, so the strongest leads and the estimate is the z-weighted centroid of
+    all of them. Returns (m, 2) errors of the m objects that some node reported."""
+    k = np.arange(-2, 4) * spacing
+    lattice = np.stack(np.meshgrid(k, k), -1).reshape(-1, 2)  # 36 nodes around the cell [0, spacing)^2
+    target = rng.uniform(0, spacing, (n, 1, 2))
+    d = np.linalg.norm(lattice[None] - target, axis=-1)
+    z = P.beta_value / (1 + P.gamma * d**P.alpha) + rng.standard_normal(d.shape)
+    reports = (d <= P.r_s) & (rng.random(d.shape) < P.p_d) & (z >= P.eta)
+    weight = np.where(reports, z, 0.0)
+    seen = weight.sum(axis=1) > 0
+    estimate = (weight[seen] @ lattice) / weight[seen].sum(axis=1, keepdims=True)
+    return estimate - target[seen, 0]
+
+
+def test_fused_error_is_unbiased_and_its_variance_is_the_models():
+    """Objects uniform over a grid cell (the grid's period), far from the border and from each other,
+    sensed and fused by the network's code: the error is unbiased and its per-axis variance equals
+    that of the estimator computed from the sensor model directly (:func:`_lone_target_errors`, 40,000
+    objects), within 5 standard errors of the difference.
+
+    Measured (seed 0, 20,428 fused reports): per-axis variance 0.458 and 0.473 m^2, 0.29 and 0.30 of
+    R = R_s^2 / 16, so R is conservative for this fusion. The error has heavy tails (kurtosis ~11:
+    some estimates come from a single node), so the standard errors come from the fourth moment.
+    Fails against an unweighted centroid (variance 0.58 of R) and weights z^2 (0.50 of R), each checked.
     """
     nodes = deployment.grid(10_000, 500.0, 500.0)  # spacing 5 m, like the default 400 over [0, 100]^2
     tree = cKDTree(nodes)
@@ -76,9 +103,9 @@ def test_fused_error_is_unbiased_and_tighter_than_the_trackers_r():
     n = len(e)
     assert n > 0.99 * targets_seen
     assert np.all(np.abs(e.mean(axis=0)) <= 5 * e.std(axis=0) / np.sqrt(n))
-    var = e.var(axis=0, ddof=1)
-    var_se = np.sqrt((((e - e.mean(axis=0)) ** 4).mean(axis=0) - var**2) / n)
-    ratio = var / R_AXIS
-    print(f"fused error: n={n} variance/R per axis = {ratio.round(3)} (+- {(var_se / R_AXIS).round(3)})")
+    var, var_se = _variance_and_se(e)
+    model, model_se = _variance_and_se(_lone_target_errors(40_000, np.random.default_rng(1)))
+    print(f"fused error: n={n} variance/R per axis = {(var / R_AXIS).round(3)} (+- {(var_se / R_AXIS).round(3)}),"
+          f" the model's {(model / R_AXIS).round(3)} (+- {(model_se / R_AXIS).round(3)})")
+    assert np.all(np.abs(var - model) <= 5 * np.hypot(var_se, model_se))
     assert np.all(var + 5 * var_se < R_AXIS)  # R is conservative for this fusion
-    assert np.all((0.2 < ratio) & (ratio < 0.4))  # the measured magnitude, see the module docstring

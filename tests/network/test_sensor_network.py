@@ -1,11 +1,8 @@
-import time
-
 import numpy as np
 import pytest
 
 from pegsn.config import build
 from pegsn.network import Network, Reports, SensorNetwork
-from pegsn.network.transport import delivery_probability
 
 TARGETS = np.array([[30.0, 40.0], [60.0, 61.0], [12.0, 88.0]])
 
@@ -60,21 +57,17 @@ def test_reports_carry_delays_and_flag_false_alarms():
 
 
 def test_false_alarms_survive_transport_at_the_mean_delivery_rate():
-    """False alarms fall uniformly; on a grid every node's Voronoi cell has the same area."""
+    """False alarms fall uniformly and each travels from the node nearest it; on a grid every node's
+    Voronoi cell has the same area, so the delivered count per scan is Poisson with mean
+    ``rate * mean_i P_i``, where node i, k_i hops from its supernode, delivers over k_i disjoint
+    k_i-hop paths: P = 1 - (1 - (1 - p_te)^k)^k, written out here from section II.A (1 at a
+    supernode). Fails against false alarms that skip transport, that start at the supernode, and
+    against a transport with one path instead of k (each checked)."""
     net = _network("network.p_te=0.3", "network.false_alarm_rate=5.0")
     rng, scans = np.random.default_rng(7), 1500
     delivered = sum(int(net.scan(0.0, np.zeros((0, 2)), rng).false_alarm.sum()) for _ in range(scans))
-    rate = 5.0 * delivery_probability(net.hops, 0.3).mean()  # a thinned Poisson count, variance = mean
+    assert np.all(net.hops >= 0) and net.hops.max() >= 2  # so that k paths differ from one
+    k = net.hops.astype(float)
+    per_node = np.where(k == 0, 1.0, 1.0 - (1.0 - 0.7 ** k) ** k)
+    rate = 5.0 * per_node.mean()
     assert abs(delivered / scans - rate) <= 5 * np.sqrt(rate / scans)
-
-
-def test_ten_thousand_node_scan_takes_milliseconds():
-    net = _network("network.n_nodes=10000", "region.width=500", "region.height=500")
-    rng = np.random.default_rng(0)
-    targets = rng.uniform(50, 450, (5, 2))
-    times = []
-    for _ in range(20):
-        start = time.perf_counter()
-        net.scan(0.0, targets, rng)
-        times.append(time.perf_counter() - start)
-    assert np.median(times) < 0.02

@@ -50,13 +50,43 @@ def test_a_plan_is_read_linearly_between_samples_and_at_constant_velocity_past_i
     np.testing.assert_allclose(got[:, 0], [0.0, 0.5, 3.0])
 
 
-@pytest.mark.parametrize("lossy", [["link.p_loss=0.5"], ["link.delay_s=3"]])
-def test_a_poor_link_slows_the_game_but_it_still_runs(lossy):
-    base = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
-    ideal = run(config.load(overrides=base, seed=1))
-    poor = run(config.load(overrides=base + lossy, seed=1))
-    np.testing.assert_array_equal(ideal.history.evader_position[:5], poor.history.evader_position[:5])
-    assert poor.summary() != ideal.summary()
+LINK_GAME = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
+
+
+def _game(*extra: str, seed: int = 1) -> dict:
+    result = run(config.load(overrides=LINK_GAME + list(extra), seed=seed))
+    summary = result.summary()
+    summary.pop("wall_time_s")
+    return {"result": result, "summary": summary}
+
+
+def test_a_delayed_link_slows_the_game():
+    """With references 3 s late the pursuers start moving 3 s later, and the last capture comes
+    later (seed 1: 55.9 s against 51.1 s; later at each of seeds 0-5, measured). Fails against a
+    link that ignores ``delay_s`` (checked): the pursuers then move in the first scans."""
+    ideal, late = _game(), _game("link.delay_s=3")
+    first_move = {}
+    for name, game in (("ideal", ideal), ("late", late)):
+        history = game["result"].history
+        moved = np.abs(history.pursuer_position - history.pursuer_position[0]).max(axis=(1, 2)) > 0
+        first_move[name] = history.t[np.argmax(moved)]
+    assert first_move["late"] - first_move["ideal"] == pytest.approx(3.0)
+    assert late["summary"]["time_to_capture_all"] > ideal["summary"]["time_to_capture_all"]
+
+
+def test_a_lossy_link_changes_the_flight_not_the_world_and_the_game_still_runs():
+    """Half the references lost: the evaders' paths are those of the ideal link (common random
+    numbers), the pursuers' are not. It does not reliably slow the game: over seeds 0-5 the paired
+    difference in the last capture ranges from -20.1 s to +10.7 s (mean +0.1 s), because a pursuer
+    that keeps its old reference sometimes avoids a reassignment. Fails against a link that ignores
+    ``p_loss`` (checked: the summaries are then equal)."""
+    ideal, lossy = _game(), _game("link.p_loss=0.5")
+    np.testing.assert_array_equal(ideal["result"].history.evader_position[:5],
+                                  lossy["result"].history.evader_position[:5])
+    scans = min(len(ideal["result"].history.t), len(lossy["result"].history.t))
+    assert not np.array_equal(ideal["result"].history.pursuer_position[:scans],
+                              lossy["result"].history.pursuer_position[:scans])
+    assert lossy["summary"] != ideal["summary"] and lossy["summary"]["captured"] == 2
 
 
 def test_a_reference_sent_before_a_capture_does_not_undo_the_hold():
