@@ -271,3 +271,17 @@ def test_compiled_axis_time_equals_the_vectorised_corrected_13_off_the_curve():
     compiled = np.array([axis_time_scalar(*x) for x in zip(e, v, u)])
     np.testing.assert_allclose(compiled, axis_time(e, v, u), rtol=1e-12, atol=1e-12)
     assert axis_time_scalar(0.0, 0.0, 0.5) == 0.0
+
+
+def test_scalar_errors_are_refused_with_the_shape_they_need():
+    """Killed mutants (mutmut): the message dropped or altered."""
+    with pytest.raises(PegsnError, match=r"^time_to_capture: e and v need a spatial last axis, shape \(\.\.\., d\)$"):
+        time_to_capture(1.0, 0.5, 1.0)
+
+
+def test_the_curve_tolerance_reaches_the_per_axis_time():
+    """``rtol`` is passed through to (13) (killed mutant: dropped). At e = -0.9, v = 1, U = 0.5 the state
+    is 0.1 off the curve: inside a band of rtol = 0.5 it takes the curve's time |v| / U = 2 s."""
+    e, v = np.array([[-0.9, 0.0]]), np.array([[1.0, 0.0]])
+    assert time_to_capture(e, v, 0.5, rtol=0.5)[0] == pytest.approx(2.0)
+    assert time_to_capture(e, v, 0.5)[0] == pytest.approx(float(axis_time(-0.9, 1.0, 0.5))) != pytest.approx(2.0)

@@ -158,3 +158,12 @@ def test_the_robust_law_keeps_a_noisy_error_near_rest_where_its_bounds_hold():
         disturbance = rng.uniform(-w, w, 200)
         e, v = e + v * dt + 0.5 * (u + disturbance) * dt * dt, v + (u + disturbance) * dt
     assert np.abs(e).max() < 2.0 and np.abs(v).max() < 0.5
+
+
+def test_one_state_with_a_bound_per_axis_is_each_axis_on_its_own():
+    """e, v of shape (d,) with u_max (d,): each axis is the scalar law with its own bound (killed mutant:
+    the bound broadcast to ``e.shape[1:]`` instead of the spatial axis)."""
+    e, v, u_max = np.array([3.0, -2.0]), np.array([0.1, 0.4]), np.array([0.4, 0.8])
+    got = robust_min_time(e, v, u_max, dt=0.1, w=0.05, z=0.5, n=0.1)
+    expected = [robust_min_time(e[k], v[k], u_max[k], dt=0.1, w=0.05, z=0.5, n=0.1) for k in range(2)]
+    np.testing.assert_array_equal(got, expected)

@@ -102,3 +102,26 @@ def test_bad_parameters_are_rejected():
         gospa(np.zeros((1, 2)), np.zeros((1, 2)), 1.0, 2.0, alpha=3.0)
     with pytest.raises(ValueError):
         ospa(np.zeros((1, 2)), np.zeros((1, 2)), 0.0, 2.0)
+
+
+@pytest.mark.parametrize("alpha", [0.0, -1.0, 2.0001])
+def test_alpha_outside_0_2_is_refused_by_name(alpha):
+    """Killed mutants (mutmut): ``0 < alpha`` made ``0 <= alpha``, and the message dropped."""
+    with pytest.raises(ValueError, match=r"alpha must be in \(0, 2\]"):
+        gospa(np.zeros((1, 2)), np.zeros((1, 2)), 1.0, 2.0, alpha=alpha)
+
+
+@pytest.mark.parametrize("c, p", [(0.0, 2.0), (-1.0, 1.0), (1.0, 0.5), (1.0, np.inf)])
+def test_cut_off_and_order_outside_their_ranges_are_refused(c, p):
+    """c > 0 and 1 <= p < inf (p = inf is refused, not silently taken). Killed mutants: ``p < inf``
+    made ``p <= inf``, and the message dropped."""
+    with pytest.raises(ValueError, match="need c > 0 and 1 <= p < inf"):
+        ospa(np.zeros((1, 2)), np.zeros((1, 2)), c, p)
+
+
+def test_a_cut_off_below_one_metre_is_allowed():
+    """Any c > 0 works (killed mutant: ``c <= 0`` made ``c <= 1``): one pair 3 m apart at c = 0.5
+    costs the cut-off, a miss and a false at alpha = 2 (0.5^2 / 2 each)."""
+    out = gospa(np.zeros((1, 2)), np.array([[3.0, 0.0]]), 0.5, 2.0)
+    assert out["distance"] == pytest.approx(0.5) and out["missed"] == out["false"] == pytest.approx(0.125)
+    assert ospa(np.zeros((1, 2)), np.array([[0.3, 0.4]]), 0.75, 1.0) == pytest.approx(0.5)

@@ -1,0 +1,97 @@
+"""Mutation testing of the core modules with mutmut, one module at a time (``make mutation``).
+
+Each module is mutated in its own scratch copy of the tree (``mutation/NAME/``), and each of its
+mutants is run against only the tests that cover it: the module's own tests (mutmut's stats run
+then narrows them to the tests that call the mutated function). The score per module is written to
+``mutation/scores.json`` and the survivors, with their diffs, to ``mutation/NAME.survivors.txt``.
+The README lists the scores and which survivors are equivalent mutants.
+
+Run: ``.venv/bin/python tests/mutation.py [NAME ...]`` (all modules by default), niced.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "mutation"
+
+#: the capture rule's and the safety counter's tests, without the 20 recorded games (they cover the loop)
+GAME_TESTS = ["tests/sim/test_game.py", "--deselect",
+              "tests/sim/test_game.py::test_results_are_bit_identical_to_the_recorded_games"]
+
+#: name -> (files to mutate, the tests that cover them, the mutant names to run: a glob or None for all)
+MODULES: dict[str, tuple[list[str], list[str], str | None]] = {
+    "control": (["src/pegsn/control/*"], ["tests/control"], None),
+    "assignment": (["src/pegsn/assignment/*"], ["tests/assignment"], None),
+    "tracking.metrics": (["src/pegsn/tracking/metrics.py"], ["tests/tracking/test_metrics.py"], None),
+    "network.transport": (["src/pegsn/network/transport.py"],
+                          ["tests/network/test_transport.py", "tests/network/test_sensor_network.py"], None),
+    "network.sensing": (["src/pegsn/network/sensing.py"],
+                        ["tests/network/test_sensing.py", "tests/network/test_fusion.py"], None),
+    "capture rule": (["src/pegsn/sim/game.py"], GAME_TESTS, "pegsn.sim.game.x*captures_at*"),
+    "safety counter": (["src/pegsn/sim/game.py"], GAME_TESTS, "pegsn.sim.game.x*SafetyCounter*"),
+    "tracking.mcmcda": (["src/pegsn/tracking/mcmcda/*"], ["tests/tracking/test_mcmcda.py"], None),
+}
+
+
+def _config(only: list[str], tests: list[str]) -> str:
+    quoted = lambda items: "[" + ", ".join(json.dumps(item) for item in items) + "]"  # noqa: E731
+    return ("\n[tool.mutmut]\nsource_paths = [\"src/pegsn\"]\n"
+            f"only_mutate = {quoted(only)}\npytest_add_cli_args_test_selection = {quoted(tests)}\n"
+            "pytest_add_cli_args = [\"-p\", \"no:cacheprovider\", \"-q\", \"-x\"]\n")
+
+
+def run_module(name: str) -> dict:
+    """Mutate one module in a scratch tree; return its counts and write its survivors."""
+    only, tests, names = MODULES[name]
+    work = OUT / name.replace(" ", "-")
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc")
+    for folder in ("src", "tests"):
+        shutil.copytree(ROOT / folder, work / folder, ignore=ignore)
+    (work / "pyproject.toml").write_text((ROOT / "pyproject.toml").read_text() + _config(only, tests))
+    env = {**os.environ, "PYTHONPATH": str(work / "src")}
+    mutmut = [sys.executable, "-m", "mutmut"]
+    subprocess.run([*mutmut, "run", *([names] if names else [])], cwd=work, env=env, check=False,
+                   stdout=subprocess.DEVNULL)
+    listing = subprocess.run([*mutmut, "results", "--all", "true"], cwd=work, env=env, capture_output=True,
+                             text=True, check=False).stdout
+    status = dict(re.findall(r"^\s*(\S+): (\w[\w ]*)$", listing, flags=re.M))
+    if names:
+        pattern = re.compile(names.replace(".", r"\.").replace("*", ".*"))
+        status = {key: value for key, value in status.items() if pattern.fullmatch(key)}
+    counts: dict[str, int] = {}
+    for value in status.values():
+        counts[value] = counts.get(value, 0) + 1
+    survivors = sorted(key for key, value in status.items() if value == "survived")
+    with open(OUT / f"{work.name}.survivors.txt", "w") as out:
+        for key in survivors:
+            diff = subprocess.run([*mutmut, "show", key], cwd=work, env=env, capture_output=True, text=True).stdout
+            out.write(f"## {key}\n{diff}\n")
+    killed, total = counts.get("killed", 0), len(status)
+    return {"module": name, "mutants": total, "killed": killed, "survived": len(survivors), "counts": counts,
+            "score": killed / total if total else None}
+
+
+def main(argv: list[str]) -> int:
+    names = argv or list(MODULES)
+    OUT.mkdir(exist_ok=True)
+    scores_path = OUT / "scores.json"
+    scores = json.loads(scores_path.read_text()) if scores_path.exists() else {}
+    for name in names:
+        scores[name] = run_module(name)
+        print(json.dumps(scores[name]), flush=True)
+        scores_path.write_text(json.dumps(scores, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
