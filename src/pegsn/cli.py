@@ -130,6 +130,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_avoidance(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
     from pegsn.experiments import avoidance
 
     if args.scenario not in avoidance.SCENARIOS:
@@ -145,7 +149,12 @@ def cmd_avoidance(args: argparse.Namespace) -> int:
             task = bar.add_task(args.scenario, total=total)
             return lambda: bar.advance(task)
 
-        written = avoidance.write_study(args.scenario, args.seeds, folder, progress=progress)
+        written, table = avoidance.write_study(args.scenario, args.seeds, folder, progress=progress)
+    header, rows = avoidance.table_cells(table)
+    shown = Table(*map(escape, header), title=f"avoidance {args.scenario}: {args.seeds} paired seeds per mode")
+    for row in rows:
+        shown.add_row(*map(escape, row))
+    Console().print(shown)
     stderr.print(f"avoidance {args.scenario}: wrote " + ", ".join(str(out / p.relative_to(folder)) for p in written))
     return 0
 
@@ -168,7 +177,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         report = make_report(results, folder, by=args.by, pairs=pairs)
     for table in rich_tables(report):
         Console().print(table)
-    stderr.print(f"report: {len(report.files)} files in {out}/ (summary.csv, paired.csv, one PNG per metric)")
+    stderr.print(f"report: {len(report.files)} files in {out}/ (summary.csv, paired.csv, bookkeeping.csv, one PNG per metric)")
     return 0
 
 

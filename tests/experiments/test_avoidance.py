@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from pegsn.experiments.avoidance import MODES, play, ring, summarise
+from pegsn.cli import main
+from pegsn.experiments.avoidance import COLUMNS, MODES, play, ring, summarise
 
 
 def test_ring_puts_every_goal_at_the_antipode():
@@ -20,3 +21,11 @@ def test_head_on_swap_collides_without_layers_and_not_with_both():
     assert table["none"]["penalty_median"] == 0.0
     assert -0.10 <= table["both"]["penalty_median"] <= 0.10  # the planned capture may even come earlier
     assert set(MODES) == {"none", "follower", "planner", "both"}
+
+
+def test_cli_prints_and_writes_the_table_with_a_column_per_mode(tmp_path, capsys):
+    assert main(["avoidance", "swap", "--seeds", "1", "--out", str(tmp_path / "a")]) == 0
+    printed = capsys.readouterr().out
+    assert "no safety layer" in printed and "planner and MPC follower" in printed and "[m]" in printed
+    lines = (tmp_path / "a" / "swap-table.md").read_text().splitlines()
+    assert len(lines) == 2 + len(COLUMNS) and all(line.count("|") == 2 + len(MODES) for line in lines)

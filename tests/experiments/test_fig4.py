@@ -54,4 +54,16 @@ def test_the_figure_writes_picture_table_and_markdown(tmp_path):
     table = json.loads(written[1].read_text())
     assert len(table["rows"]) == 3 * 3 and len(table["robust_minus_discrete_grid"]) == 1
     again = fig4.monte_carlo(0, 4, (0.0, 1.0), (500.0,), SMALL, grid_factors=(1.0,))
+    example = table.pop("example")
     assert json.loads(json.dumps(again)) == table  # same seed, same table
+    assert example["seed_index"] == fig4.median_seed(fig4.Draws.sample(0, 4, SMALL), SMALL)[0]
+
+
+def test_the_example_is_the_seed_of_the_median_paired_difference():
+    draws = fig4.Draws.sample(2, 9, SMALL)
+    index, difference = fig4.median_seed(draws, SMALL)
+    runs = [fig4.simulate(name, 1.0, draws, SMALL)["capture_time"] for name in ("robust", "discrete")]
+    d = runs[0] - runs[1]
+    d = d[~np.isnan(d)]
+    assert difference == runs[0][index] - runs[1][index]
+    assert (d < difference).sum() <= (len(d) - 1) // 2 and (d > difference).sum() <= len(d) // 2

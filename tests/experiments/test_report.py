@@ -1,4 +1,5 @@
-"""`pegsn report`: t intervals (coverage and scipy), paired differences, pairing by key, files and errors."""
+"""`pegsn report`: t, Wilson and bootstrap intervals (coverage and scipy), paired differences, pairing by
+key, metrics apart from bookkeeping, files and errors."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from scipy import stats
 
 from pegsn.cli import main
 from pegsn.errors import PegsnError
-from pegsn.experiments.report import load_results, make_report, mean_interval, paired_differences, pairs_by
+from pegsn.experiments.report import (bootstrap_interval, load_results, make_report, mean_interval,
+                                     paired_differences, pairs_by, range_interval, wilson_interval)
 from pegsn.experiments.sweep import table_of
 
 
@@ -39,6 +41,32 @@ def test_interval_of_tiny_samples():
     assert (one.n, one.mean) == (1, 2.5) and math.isnan(one.lo) and math.isnan(one.hi)
 
 
+def test_wilson_interval_matches_scipy_and_stays_in_0_1():
+    for k, n in ((0, 4), (3, 4), (4, 4), (17, 40)):
+        x = np.r_[np.ones(k), np.zeros(n - k)]
+        got = wilson_interval(x)
+        want = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
+        assert got.mean == k / n and (got.lo, got.hi) == pytest.approx((want.low, want.high), rel=1e-9)
+        assert 0.0 <= got.lo <= got.hi <= 1.0
+
+
+def test_bootstrap_interval_of_a_positive_metric_stays_positive_and_covers():
+    """Exponential samples (skewed, positive), n = 30: the percentile bootstrap covers the true mean
+    about 93% of the time (its known small-sample shortfall from 95%); 2000 trials give a binomial
+    standard error of 0.006, so [0.90, 0.96] holds it with margin and rejects a 90% interval (the
+    mutant level = 0.90 measured 0.859 once) and the t interval's miss below zero at n = 4."""
+    rng = np.random.default_rng(3)
+    trials = 2000
+    intervals = [bootstrap_interval(rng.exponential(2.0, 30), resamples=1000) for _ in range(trials)]
+    covered = sum(i.lo <= 2.0 <= i.hi for i in intervals) / trials
+    assert 0.90 <= covered <= 0.96
+    x = np.array([0.3, 0.4, 12.0, 0.2])  # the issue's case: a t interval below zero at n = 4
+    assert mean_interval(x).lo < 0 <= bootstrap_interval(x).lo and bootstrap_interval(x).hi <= x.max()
+    assert bootstrap_interval(x) == bootstrap_interval(x)  # a fixed seed: the same data, the same interval
+    assert range_interval(x, boolean=False)[0] == "bootstrap" and range_interval(-x, boolean=False)[0] == "t"
+    assert range_interval(np.array([1.0, 0.0]), boolean=True)[0] == "wilson"
+
+
 def synthetic_results(tmp_path, seeds: int = 30):
     """Points 0..3: method a/b times count 3/5. Metric m = common seed effect + method shift + noise."""
     rng = np.random.default_rng(2)
@@ -51,7 +79,8 @@ def synthetic_results(tmp_path, seeds: int = 30):
                              "config_hash": f"{point}-{seed}", "version": "0", "error": None,
                              "x.count": count, "x.method": method,
                              "m": float(common[seed] + shift + count + rng.normal(0.0, 0.5)),
-                             "maybe": None if seed % 3 == 0 else float(seed), "trace": [1.0, 2.0]})
+                             "maybe": None if seed % 3 == 0 else float(seed), "trace": [1.0, 2.0],
+                             "wall_time_s": 0.5, "evaders": 5})
             point += 1
     rows[1]["error"], rows[1]["m"] = "ValueError: boom", None  # point 0, seed 1 failed
     path = tmp_path / "results.parquet"
@@ -63,6 +92,7 @@ def test_metrics_are_numeric_scalars_and_failed_rows_are_left_out(tmp_path):
     path, _ = synthetic_results(tmp_path)
     results = load_results(path)
     assert results.metrics == ["m", "maybe"] and results.override_keys == ["x.count", "x.method"]
+    assert results.bookkeeping == ["wall_time_s", "evaders"]  # what a game was, not how well it went
     assert len(results.values(0, "m")) == 29 and results.failed(0) == 1 and results.failed(1) == 0
     assert len(results.values(1, "maybe")) == 20  # nulls are left out per game
 
@@ -96,7 +126,10 @@ def test_report_writes_tables_and_one_png_per_metric(tmp_path):
     folder = tmp_path / "report"
     folder.mkdir()
     report = make_report(load_results(path), folder, by="x.method")
-    assert sorted(p.name for p in folder.iterdir()) == ["m.png", "maybe.png", "paired.csv", "summary.csv"]
+    assert sorted(p.name for p in folder.iterdir()) == ["bookkeeping.csv", "m.png", "maybe.png", "paired.csv",
+                                                        "summary.csv"]
+    assert {r["metric"]: r["interval"] for r in report.summary} == {"m": "t", "maybe": "bootstrap"}
+    assert report.bookkeeping[0]["games"] == 30 and report.bookkeeping[0]["wall_time_s_total"] == 15.0
     assert (folder / "m.png").read_bytes()[:4] == b"\x89PNG"
     with (folder / "summary.csv").open() as handle:
         summary = list(csv.DictReader(handle))
@@ -110,6 +143,7 @@ def test_cli_report_and_its_errors(tmp_path, capsys):
     assert main(["report", str(path), "--by", "x.method", "--pair", "0,3"]) == 0
     printed = capsys.readouterr().out
     assert "paired differences" in printed and "3 - 0" in printed and "1 - 0" in printed
+    assert "bookkeeping (not metrics)" in printed and "maybe (bootstrap interval)" in printed
     assert (tmp_path / "report" / "m.png").exists()
     for argv, field in ((["report", str(tmp_path / "none.parquet")], "none.parquet"),
                         (["report", str(path), "--by", "x.nope", "--out", str(tmp_path / "r2")],

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.distance import pdist
+from scipy.spatial.distance import pdist, squareform
 
 from pegsn import config as configuration
 from pegsn.config import Config
@@ -39,6 +39,10 @@ MODES: dict[str, list[str]] = {
     "planner": ["planning.method=sequential", "following.method=mpc", "following.potential_gain=0"],
     "both": ["planning.method=sequential", "following.method=mpc"],
 }
+
+
+MODE_LABELS = {"none": "no safety layer", "follower": "MPC follower only", "planner": "planner only",
+               "both": "planner and MPC follower"}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -172,22 +176,37 @@ def summarise(rows: dict[str, list[dict]]) -> dict[str, dict]:
 
 
 def plot_scene(scene: Scene, paths: dict[str, np.ndarray], out: Path, safe_distance: float) -> Path:
-    """The pursuers' paths of one scene under each mode, side by side."""
+    """The pursuers' paths of one scene under each mode, side by side, each pursuer in its own colour."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
-    fig, axes = plt.subplots(1, len(paths), figsize=(4 * len(paths), 4), squeeze=False)
+    from pegsn.viz.plot import pursuer_colour
+
+    fig, axes = plt.subplots(1, len(paths), figsize=(4 * len(paths), 4.6), squeeze=False)
     for ax, (mode, path) in zip(axes[0], paths.items()):
         for i in range(path.shape[1]):
-            ax.plot(path[:, i, 0], path[:, i, 1], lw=0.8)
+            ax.plot(path[:, i, 0], path[:, i, 1], lw=0.9, color=pursuer_colour(i))
         ax.plot(scene.start[:, 0], scene.start[:, 1], "ko", ms=3)
-        ax.plot(scene.goal[:, 0], scene.goal[:, 1], "rx", ms=4)
-        gaps = [pdist(p).min() for p in path] if path.shape[1] > 1 else [np.inf]
-        ax.set_title(f"{mode}: min sep {min(gaps):.2f} m (eps {safe_distance:g})", fontsize=9)
+        ax.plot(scene.goal[:, 0], scene.goal[:, 1], "rx", ms=5)
+        gaps = np.array([pdist(p).min() for p in path]) if path.shape[1] > 1 else np.array([np.inf])
+        if np.isfinite(gaps.min()):  # the two pursuers at their closest approach, joined
+            at = path[int(np.argmin(gaps))]
+            distance = squareform(pdist(at)) + np.diag(np.full(len(at), np.inf))
+            ax.plot(*at[list(np.unravel_index(np.argmin(distance), distance.shape))].T, color="black", lw=2.5)
+        ax.set_title(f"{MODE_LABELS[mode]}\nmin separation {gaps.min():.2f} m (epsilon {safe_distance:g} m)",
+                     fontsize=9, color="tab:red" if gaps.min() < safe_distance else "black")
+        ax.set(xlabel="x [m]", ylabel="y [m]")
         ax.set_aspect("equal", adjustable="datalim")
-    fig.tight_layout()
+        ax.tick_params(labelsize=7)
+    handles = [Line2D([], [], color=pursuer_colour(0), label="pursuer paths (one colour each)"),
+               Line2D([], [], marker="o", ls="none", color="black", ms=3, label="start"),
+               Line2D([], [], marker="x", ls="none", color="tab:red", label="goal (a resting evader)"),
+               Line2D([], [], color="black", lw=2.5, label="closest approach")]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(out, dpi=120)
     plt.close(fig)
     return out
@@ -208,14 +227,41 @@ def make_scene_figure(name: str) -> Callable[[Path, int], list[Path]]:
     return make
 
 
+COLUMNS = {"games": "games", "games_with_collision": "with a collision", "collisions": "collisions",
+           "min_separation_min": "min separation [m]", "min_separation_median": "median min separation [m]",
+           "all_captured": "all captured", "time_to_capture_all_median": "median time to capture all [s]",
+           "penalty_median": "median time penalty vs none", "energy_median": "median energy"}
+
+
+def table_cells(table: dict[str, dict]) -> tuple[list[str], list[list[str]]]:
+    """:func:`summarise`'s table as strings: a header of the modes, then one row per quantity."""
+    def cell(key: str, value) -> str:
+        if value is None:
+            return "-"
+        if key == "penalty_median":
+            return f"{value:+.1%}"
+        return f"{value:.3g}" if isinstance(value, float) else str(value)
+
+    return (["", *(MODE_LABELS[mode] for mode in table)],
+            [[label, *(cell(key, row[key]) for row in table.values())] for key, label in COLUMNS.items()])
+
+
+def markdown(table: dict[str, dict]) -> str:
+    header, rows = table_cells(table)
+    return "\n".join("| " + " | ".join(row) + " |" for row in [header, ["---"] * len(header), *rows]) + "\n"
+
+
 def write_study(name: str, seeds: int, out: Path, modes: Iterable[str] = tuple(MODES),
-                progress: Callable[[int], Callable[[], None]] | None = None) -> list[Path]:
+                progress: Callable[[int], Callable[[], None]] | None = None) -> tuple[list[Path], dict[str, dict]]:
     """Play ``seeds`` seeds of scenario ``name`` in every mode; write ``NAME-games.json`` (one row per
-    game) and ``NAME-table.json`` (:func:`summarise`). ``progress(total)`` returns a tick callback."""
+    game), ``NAME-table.json`` (:func:`summarise`) and ``NAME-table.md``; return the paths and the table.
+    ``progress(total)`` returns a tick callback."""
     modes = list(modes)
     tick = progress(seeds * len(modes)) if progress is not None else None
     rows = monte_carlo(name, range(seeds), modes, tick)
-    games, table = out / f"{name}-games.json", out / f"{name}-table.json"
+    table = summarise(rows)
+    games, data, text = out / f"{name}-games.json", out / f"{name}-table.json", out / f"{name}-table.md"
     games.write_text(json.dumps(rows) + "\n")
-    table.write_text(json.dumps(summarise(rows), indent=2) + "\n")
-    return [games, table]
+    data.write_text(json.dumps(table, indent=2) + "\n")
+    text.write_text(markdown(table))
+    return [games, data, text], table

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -180,7 +181,20 @@ def crossing(diffs: list[dict]) -> float | None:
     return None
 
 
-def plot(out: Path, paths: dict[str, dict[str, np.ndarray]], table: dict, seed: int) -> Path:
+def median_seed(draws: Draws, scenario: Scenario) -> tuple[int, float]:
+    """The seed (an index into ``draws``) whose paired difference robust - discrete in capture time at
+    noise scale 1 is the median over the seeds both captured (the lower middle one for an even count),
+    and that difference [s]: the representative example the figure draws."""
+    runs = [simulate(name, 1.0, draws, scenario)["capture_time"] for name in ("robust", "discrete")]
+    both = np.flatnonzero(~np.isnan(runs[0]) & ~np.isnan(runs[1]))
+    if not len(both):
+        return 0, math.nan
+    difference = runs[0][both] - runs[1][both]
+    middle = both[np.argsort(difference, kind="stable")[(len(both) - 1) // 2]]
+    return int(middle), float(runs[0][middle] - runs[1][middle])
+
+
+def plot(out: Path, paths: dict[str, dict[str, np.ndarray]], table: dict, example: tuple[int, float]) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -195,7 +209,10 @@ def plot(out: Path, paths: dict[str, dict[str, np.ndarray]], table: dict, seed: 
     ax.plot(*paths["robust"]["pursuer"][:last, 0].T, "b-.", marker=".", markevery=20,
             label=f"robust min-max (19), capture {ends[0]:.1f} s")
     ax.plot(*paths["discrete"]["pursuer"][:last, 0].T, "r--", label=f"discrete-time (fhan), capture {ends[1]:.1f} s")
-    ax.set(xlabel="x [m]", ylabel="y [m]", title=f"Fig. 4: trajectories, noise scale 1, seed {seed}", aspect="equal")
+    index, difference = example
+    ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal")
+    ax.set_title(f"Fig. 4: noise scale 1, seed {index} of {table['n_seeds']}: the median paired difference,\n"
+                 f"robust - discrete = {difference:+.1f} s", fontsize=10)
     ax.legend(loc="best", fontsize=8)
     for name, style in (("robust", "b-o"), ("discrete", "r--s"), ("bang-bang", "g:^")):
         rows = [r for r in table["rows"] if r["controller"] == name and r["altitude_km"] is None]
@@ -204,7 +221,7 @@ def plot(out: Path, paths: dict[str, dict[str, np.ndarray]], table: dict, seed: 
         ci = np.array([r["capture_time_ci95"] or [np.nan, np.nan] for r in rows])
         bx.errorbar(k, mean, yerr=np.abs(ci.T - mean), fmt=style, capsize=3, label=name)
     bx.set(xlabel="noise scale k  (q, Z, N) = k (0.05, 0.5, 0.1)", ylabel="mean capture time [s] (95% CI)",
-           title=f"{table['n_seeds']} paired seeds")
+           title=f"capture time against noise, {table['n_seeds']} paired seeds")
     bx.legend()
     fig.tight_layout()
     path = out / "fig4.png"
@@ -244,12 +261,15 @@ def make(out: Path, seed: int, *, n_seeds: int = 200, scales: tuple[float, ...] 
     with Progress(transient=True) as progress:
         total = len(scales) + len([h for h in altitudes if h]) + len(grid_factors) ** 3 + 1
         task = progress.add_task("fig4 Monte Carlo", total=total)
-        first = Draws(draws.heading[:1], draws.accel[:1], draws.noise[:1])
-        paths = {name: simulate(name, 1.0, first, scenario, record=True) for name in ("robust", "discrete")}
+        example = median_seed(draws, scenario)
+        one = slice(example[0], example[0] + 1)
+        chosen = Draws(draws.heading[one], draws.accel[one], draws.noise[one])
+        paths = {name: simulate(name, 1.0, chosen, scenario, record=True) for name in ("robust", "discrete")}
         progress.advance(task)
         table = monte_carlo(seed, n_seeds, scales, altitudes, scenario, on_run=lambda: progress.advance(task),
                             grid_factors=grid_factors)
-    written = [plot(out, paths, table, seed), out / "fig4.json", out / "fig4.md"]
+    table["example"] = {"seed_index": example[0], "robust_minus_discrete_s": example[1]}
+    written = [plot(out, paths, table, example), out / "fig4.json", out / "fig4.md"]
     written[1].write_text(json.dumps(table, indent=2) + "\n")
     written[2].write_text(markdown(table))
     return written

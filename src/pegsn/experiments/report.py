@@ -1,15 +1,19 @@
 """`pegsn report RESULTS.parquet`: per-point means with 95% intervals, paired differences, plots.
 
 Reads the rows of a sweep (:mod:`pegsn.experiments.sweep`). A *metric* is every numeric
-scalar column other than the bookkeeping (``point``, ``seed``, ...) and the override columns
-(whose names are ``section.key``). Rows with an ``error`` are left out of the statistics and
-counted as failed; a metric that is null in a game (e.g. ``time_to_capture_all`` when not every
-evader was caught) is left out for that game, and ``n`` says how many games remain.
+scalar column other than the bookkeeping (the sweep's own columns ``point``, ``seed``, ...,
+and ``BOOKKEEPING``: what a game was, not how well it went) and the override columns (whose
+names are ``section.key``). Rows with an ``error`` are left out of the statistics and counted
+as failed; a metric that is null in a game (e.g. ``time_to_capture_all`` when not every evader
+was caught) is left out for that game, and ``n`` says how many games remain.
 
-Intervals are Student-t: ``mean +- t_{0.975, n-1} s / sqrt(n)`` with ``s`` the sample standard
-deviation. A paired difference ``B - A`` pairs the games of points A and B with the same seed
-(common random numbers, so the difference removes the variance the two share) and applies the
-same interval to the per-seed differences.
+A point's interval respects its metric's range: for a yes/no metric (``all_captured``) the
+Wilson score interval of the proportion, inside [0, 1]; for a metric whose values are all
+non-negative (times, energy, separations, counts) the percentile bootstrap of the mean
+(``BOOTSTRAP`` resamples at a fixed seed), inside the sample's range; otherwise Student-t,
+``mean +- t_{0.975, n-1} s / sqrt(n)``. A paired difference ``B - A`` pairs the games of points
+A and B with the same seed (common random numbers, so the difference removes the variance the
+two share) and takes the t interval of the per-seed differences, which may have either sign.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ from pegsn.errors import PegsnError
 from pegsn.experiments.sweep import HEAD, SPEC_METADATA_KEY
 
 LEVEL = 0.95
+BOOTSTRAP = 4000
+BOOKKEEPING = ("evaders", "duration_s", "wall_time_s")
 
 
 @dataclass(frozen=True)
@@ -56,6 +62,42 @@ def mean_interval(x: np.ndarray, level: float = LEVEL) -> Interval:
     return Interval(n, mean, mean - half, mean + half)
 
 
+def wilson_interval(x: np.ndarray, level: float = LEVEL) -> Interval:
+    """The proportion of true values in ``x`` (n,) and its Wilson score interval, inside [0, 1]."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n == 0:
+        return Interval(0, math.nan, math.nan, math.nan)
+    p, z = float(np.mean(x)), float(stats.norm.ppf(0.5 + level / 2))
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return Interval(n, p, max(0.0, centre - half), min(1.0, centre + half))
+
+
+def bootstrap_interval(x: np.ndarray, level: float = LEVEL, resamples: int = BOOTSTRAP) -> Interval:
+    """The mean of ``x`` (n,) and its percentile bootstrap interval: the middle ``level`` of the means
+    of ``resamples`` resamples with replacement, drawn at a fixed seed (the same data, the same
+    interval). It lies within the sample's range, so it never leaves a non-negative metric's."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n < 2:
+        return mean_interval(x, level)
+    means = x[np.random.default_rng(0).integers(0, n, (resamples, n))].mean(axis=1)
+    lo, hi = np.quantile(means, [0.5 - level / 2, 0.5 + level / 2])
+    return Interval(n, float(np.mean(x)), float(lo), float(hi))
+
+
+def range_interval(x: np.ndarray, boolean: bool, level: float = LEVEL) -> tuple[str, Interval]:
+    """The interval that respects the metric's range, and its name: ``wilson`` for a yes/no metric,
+    ``bootstrap`` when no value is negative, else ``t``."""
+    x = np.asarray(x, dtype=float)
+    if boolean:
+        return "wilson", wilson_interval(x, level)
+    if len(x) and np.all(x >= 0):
+        return "bootstrap", bootstrap_interval(x, level)
+    return "t", mean_interval(x, level)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Results:
     """A sweep's rows with its points (index -> label), override keys and metric names."""
@@ -65,6 +107,8 @@ class Results:
     override_keys: list[str]
     metrics: list[str]
     compare: str | None = None
+    booleans: frozenset[str] = frozenset()  # the yes/no metrics (a proportion's interval)
+    bookkeeping: list[str] = field(default_factory=list)  # BOOKKEEPING columns present
 
     def values(self, point: int, metric: str) -> dict[int, float]:
         """seed -> metric over the successful games of a point that have a value."""
@@ -75,7 +119,7 @@ class Results:
         return sum(1 for row in self.rows if row["point"] == point and row["error"] is not None)
 
 
-def _is_metric(name: str, kind: pa.DataType) -> bool:
+def _is_numeric(name: str, kind: pa.DataType) -> bool:
     numeric = pa.types.is_integer(kind) or pa.types.is_floating(kind) or pa.types.is_boolean(kind)
     return numeric and name not in HEAD and "." not in name
 
@@ -92,17 +136,41 @@ def load_results(path: str | Path) -> Results:
         raise PegsnError(f"{path}: not a sweep's results (no column {', '.join(missing)})")
     spec = json.loads((table.schema.metadata or {}).get(SPEC_METADATA_KEY, b"{}"))
     rows = table.to_pylist()
+    numeric = [f.name for f in table.schema if _is_numeric(f.name, f.type)]
     return Results(rows=rows, points={row["point"]: row["label"] for row in rows},
                    override_keys=[name for name in table.column_names if "." in name],
-                   metrics=[f.name for f in table.schema if _is_metric(f.name, f.type)],
-                   compare=spec.get("compare"))
+                   metrics=[name for name in numeric if name not in BOOKKEEPING],
+                   compare=spec.get("compare"),
+                   booleans=frozenset(f.name for f in table.schema if pa.types.is_boolean(f.type)),
+                   bookkeeping=[name for name in numeric if name in BOOKKEEPING])
 
 
 def point_summary(results: Results) -> list[dict[str, Any]]:
-    """One row per (metric, point): n, failed, mean and the 95% interval."""
-    return [{"metric": metric, "point": point, "label": label, "failed": results.failed(point),
-             **asdict(mean_interval(np.array(list(results.values(point, metric).values()))))}
-            for metric in results.metrics for point, label in sorted(results.points.items())]
+    """One row per (metric, point): n, failed, mean, the 95% interval and which interval it is."""
+    rows = []
+    for metric in results.metrics:
+        for point, label in sorted(results.points.items()):
+            values = np.array(list(results.values(point, metric).values()))
+            method, interval = range_interval(values, metric in results.booleans)
+            rows.append({"metric": metric, "point": point, "label": label, "failed": results.failed(point),
+                         **asdict(interval), "interval": method})
+    return rows
+
+
+def bookkeeping_summary(results: Results) -> list[dict[str, Any]]:
+    """One row per point: games played and failed, and the mean of each bookkeeping column
+    (``wall_time_s`` summed as well: what the point cost)."""
+    rows = []
+    for point, label in sorted(results.points.items()):
+        games = [row for row in results.rows if row["point"] == point]
+        row = {"point": point, "label": label, "games": len(games), "failed": results.failed(point)}
+        for name in results.bookkeeping:
+            values = [float(g[name]) for g in games if g.get(name) is not None]
+            row[f"{name}_mean"] = float(np.mean(values)) if values else math.nan
+        if "wall_time_s" in results.bookkeeping:
+            row["wall_time_s_total"] = float(sum(g["wall_time_s"] or 0.0 for g in games))
+        rows.append(row)
+    return rows
 
 
 def pairs_by(results: Results, key: str) -> list[tuple[int, int]]:
@@ -151,7 +219,7 @@ def plot_metric(summary: list[dict[str, Any]], metric: str, path: Path) -> Path:
     ax.set_xticks(x, [f"point {row['point']}\n" + row["label"].replace(" ", "\n") + f"\nn = {row['n']}"
                       for row in rows], fontsize=7)
     ax.set_ylabel(metric)
-    ax.set_title(f"{metric}: mean and {LEVEL:.0%} interval per point")
+    ax.set_title(f"{metric}: mean and {LEVEL:.0%} {rows[0]['interval']} interval per point" if rows else metric)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -163,6 +231,7 @@ def plot_metric(summary: list[dict[str, Any]], metric: str, path: Path) -> Path:
 class Report:
     summary: list[dict[str, Any]]
     paired: list[dict[str, Any]]
+    bookkeeping: list[dict[str, Any]] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
 
 
@@ -176,23 +245,26 @@ def _write_csv(rows: list[dict[str, Any]], path: Path) -> Path:
 
 def make_report(results: Results, folder: Path, by: str | None = None,
                 pairs: Sequence[tuple[int, int]] = ()) -> Report:
-    """Write ``summary.csv``, ``paired.csv`` and ``<metric>.png`` under ``folder``.
+    """Write ``summary.csv``, ``paired.csv``, ``bookkeeping.csv`` and ``<metric>.png`` under ``folder``.
 
     Pairs are ``pairs`` plus, for ``by`` (default: the sweep's ``compare`` key), every pair of
     points that differ only in that key.
     """
     key = by if by is not None else results.compare
     chosen = list(pairs) + (pairs_by(results, key) if key is not None else [])
-    report = Report(summary=point_summary(results), paired=paired_differences(results, chosen))
+    report = Report(summary=point_summary(results), paired=paired_differences(results, chosen),
+                    bookkeeping=bookkeeping_summary(results))
     report.files += [_write_csv(report.summary, folder / "summary.csv"),
-                     _write_csv(report.paired, folder / "paired.csv")]
+                     _write_csv(report.paired, folder / "paired.csv"),
+                     _write_csv(report.bookkeeping, folder / "bookkeeping.csv")]
     report.files += [plot_metric(report.summary, metric, folder / f"{metric}.png")
                      for metric in results.metrics]
     return report
 
 
 def rich_tables(report: Report) -> list:
-    """The report as rich tables: one per metric (points), then one of paired differences."""
+    """The report as rich tables: one per metric (points), the paired differences, then the bookkeeping."""
+    from rich.markup import escape
     from rich.table import Table
 
     def cell(value: float) -> str:
@@ -200,15 +272,24 @@ def rich_tables(report: Report) -> list:
 
     tables = []
     for metric in dict.fromkeys(row["metric"] for row in report.summary):
-        table = Table("point", "label", "n", "failed", "mean", f"{LEVEL:.0%} interval", title=metric)
-        for row in (r for r in report.summary if r["metric"] == metric):
-            table.add_row(str(row["point"]), row["label"], str(row["n"]), str(row["failed"]),
+        rows = [r for r in report.summary if r["metric"] == metric]
+        table = Table("point", "label", "n", "failed", "mean", f"{LEVEL:.0%} interval",
+                      title=f"{metric} ({rows[0]['interval']} interval)")
+        for row in rows:
+            table.add_row(str(row["point"]), escape(row["label"]), str(row["n"]), str(row["failed"]),
                           cell(row["mean"]), f"[{cell(row['lo'])}, {cell(row['hi'])}]")
         tables.append(table)
     if report.paired:
-        table = Table("metric", "B - A", "pairs", "mean", f"{LEVEL:.0%} interval", title="paired differences")
+        table = Table("metric", "B - A", "pairs", "mean", f"{LEVEL:.0%} t interval", title="paired differences")
         for row in report.paired:
             table.add_row(row["metric"], f"{row['b']} - {row['a']}", str(row["n"]), cell(row["mean"]),
                           f"[{cell(row['lo'])}, {cell(row['hi'])}]")
+        tables.append(table)
+    if report.bookkeeping:
+        names = [key for key in report.bookkeeping[0] if key not in ("point", "label")]
+        table = Table("point", "label", *names, title="bookkeeping (not metrics)")
+        for row in report.bookkeeping:
+            table.add_row(str(row["point"]), escape(row["label"]),
+                          *(str(row[k]) if isinstance(row[k], int) else cell(row[k]) for k in names))
         tables.append(table)
     return tables
