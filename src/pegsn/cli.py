@@ -64,7 +64,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if beside and movie.is_dir():
         raise PegsnError(f"--animate {movie}: is a folder; name a file ending in .gif or .mp4")
     with scan_progress(config.sim.duration_s, quiet=args.quiet) as on_scan:
-        result = run(config, on_scan=on_scan)
+        result = run(config, on_scan=None if on_scan is None else lambda game: on_scan(game.t))
     summary = result.summary()
     extent = {"width": config.region.width, "height": config.region.height,
               "obstacles": config.following.obstacles}
