@@ -23,7 +23,8 @@ def test_head_on_swap_collides_without_layers_and_not_with_both():
     assert set(MODES) == {"none", "follower", "planner", "both"}
 
 
-def test_cli_prints_and_writes_the_table_with_a_column_per_mode(tmp_path, capsys):
+def test_cli_prints_and_writes_the_table_with_a_column_per_mode(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # a wide terminal: no label wrapped
     assert main(["avoidance", "swap", "--seeds", "1", "--out", str(tmp_path / "a")]) == 0
     printed = capsys.readouterr().out
     assert "no safety layer" in printed and "planner and MPC follower" in printed and "[m]" in printed
