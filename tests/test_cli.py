@@ -78,3 +78,39 @@ def test_an_existing_foreign_folder_or_file_is_never_replaced(tmp_path, capsys):
     ours = tmp_path / "ours"
     assert _exit_code(["run", *FAST, "--out", str(ours)]) == 0
     assert _exit_code(["run", *FAST, "--out", str(ours)]) == 0  # a folder pegsn wrote may be replaced
+
+
+def test_version_and_a_users_top_level_help(capsys):
+    import pegsn
+
+    assert _exit_code(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"pegsn {pegsn.__version__}"
+    assert _exit_code(["--help"]) == 0
+    text = capsys.readouterr().out
+    assert "examples:" in text and "pegsn config" in text and "exit 2" not in text  # not the module docstring
+
+
+def test_every_shipped_example_loads(capsys):
+    from pathlib import Path
+
+    from pegsn import config
+    from pegsn.experiments.sweep import load_sweep
+
+    assert main(["examples"]) == 0
+    paths = [Path(line) for line in capsys.readouterr().out.split()]
+    assert {p.parent.name for p in paths} == {"scenarios", "sweeps"} and len(paths) >= 6
+    for path in paths:
+        (config.load if path.parent.name == "scenarios" else load_sweep)(path)
+
+
+def test_the_first_run_says_the_kernels_are_compiling_once(monkeypatch, capsys):
+    from pegsn import progress
+
+    monkeypatch.setattr(progress, "kernels_compiled", lambda: False)
+    progress.announce_compilation()
+    assert "compiling the numerical kernels" in capsys.readouterr().err
+    monkeypatch.setattr(progress, "kernels_compiled", lambda: True)
+    progress.announce_compilation()
+    assert capsys.readouterr().err == ""
+    monkeypatch.undo()
+    assert progress.kernels_compiled()  # this checkout has played games: numba's cache is there

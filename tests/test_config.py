@@ -175,3 +175,25 @@ def test_the_network_memory_estimate_bounds_the_measured_peak_within_2x(n, side)
     finally:
         tracemalloc.stop()
     assert peak <= config.estimate(cfg).memory["network.n_nodes"] <= 2 * peak
+
+
+def test_config_toml_records_every_key_and_round_trips_to_an_identical_config():
+    import tomllib
+
+    from pegsn import schema
+
+    original = config.load(overrides=["evaders.mean_lifetime_s=80", "following.obstacles=[[50.0, 50.0, 5.0]]"],
+                           seed=7)
+    text = original.to_toml()
+    assert config.build(tomllib.loads(text), []) == original
+    for key in schema.keys():  # set keys as assignments, unset ones (None) as commented lines
+        section, name = key.name.rsplit(".", 1)
+        assert f"\n{name} = " in text or f"\n# {name} = " in text, key.name
+    assert "# thrust_max = ..." in text and "\nmean_lifetime_s = 80" in text
+
+
+def test_an_unknown_key_names_the_nearest_valid_ones():
+    with pytest.raises(PegsnError, match=r"tracking\.mehod: unknown key; did you mean tracking\.method\?"):
+        config.load(overrides=["tracking.mehod=gnn"])
+    with pytest.raises(PegsnError, match=r"the keys of sim are seed, duration_s"):
+        config.load(overrides=["sim.xyzzy=1"])

@@ -10,10 +10,32 @@ from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+import pegsn
 from pegsn import config as configuration
 from pegsn import output
 from pegsn.errors import PegsnError
-from pegsn.progress import scan_progress, stderr
+from pegsn.progress import announce_compilation, scan_progress, stderr
+
+DESCRIPTION = """\
+Pursuit-evasion games with sensor networks: a sensor network reports noisy, delayed
+detections of moving evaders to a base station that tracks them (MCMCDA), assigns
+pursuers (bottleneck assignment) and plans their paths; each pursuer follows its plan
+with a decentralized MPC and captures with a robust minimum-time law. After Schenato,
+Oh, Sastry and Bose, "Swarm Coordination for Pursuit Evasion Games using Sensor
+Networks", ICRA 2005."""
+
+EPILOG = """\
+examples:
+  pegsn run                                  play the paper's default game, results in runs/
+  pegsn run --seed 3 --set pursuers.count=8  change a setting (pegsn config lists them all)
+  pegsn run SCENARIO.toml --animate game.gif a scenario file (pegsn examples lists the shipped ones)
+  pegsn figure fig6                          reproduce one of the paper's figures
+  pegsn sweep SWEEP.toml && pegsn report runs/sweeps/NAME/results.parquet
+                                             Monte Carlo over seeds and settings, then its statistics
+
+Each command writes its results into a folder it names when done (--out to choose it);
+`pegsn COMMAND --help` for a command's options."""
+
 
 def _out(given: str | None, default: Path) -> Path:
     """The ``--out`` folder as given (checked now, so even an empty name is refused), or the default."""
@@ -148,6 +170,33 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_config(args: argparse.Namespace) -> int:
+    """List every configuration key with its type, default, bound and description."""
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    from pegsn import schema
+
+    listed = schema.keys()
+    if args.markdown:
+        print(schema.markdown(listed), end="")
+        return 0
+    table = Table(*schema.HEADER, title="configuration keys (--set section.key=value, or a TOML file)")
+    for key in listed:
+        table.add_row(*(escape(cell) for cell in (key.name, key.type, key.default, key.bound, key.description)))
+    Console().print(table)
+    return 0
+
+
+def cmd_examples(args: argparse.Namespace) -> int:
+    """Print the paths of the scenario and sweep files shipped with the package, one a line."""
+    root = Path(pegsn.__file__).parent / "examples"
+    for path in sorted(root.glob("*/*.toml")):
+        print(path)
+    return 0
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     from pegsn.tracking.cli_track import cmd_track as track
 
@@ -174,8 +223,11 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
-    root = OneLineParser(prog="pegsn", description=__doc__)
-    commands = root.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    root = OneLineParser(prog="pegsn", description=DESCRIPTION, epilog=EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    root.add_argument("--version", action="version", version=f"pegsn {pegsn.__version__}")
+    commands = root.add_subparsers(dest="command", required=True, parser_class=OneLineParser, title="commands",
+                                   metavar="COMMAND")
     run_parser = commands.add_parser("run", help="play one game")
     _configuration_arguments(run_parser)
     run_parser.add_argument("--seed", type=int, help="the game's seed (sim.seed)")
@@ -215,6 +267,12 @@ def parser() -> argparse.ArgumentParser:
     avoidance_parser.add_argument("--seeds", type=int, default=20, help="seeds per mode (default 20)")
     avoidance_parser.add_argument("--out", help="output folder (default runs/avoidance-SCENARIO)")
     avoidance_parser.set_defaults(handler=cmd_avoidance)
+    config_parser = commands.add_parser("config", help="list every configuration key: type, default, bound, "
+                                        "description")
+    config_parser.add_argument("--markdown", action="store_true", help="as the Markdown table of the README")
+    config_parser.set_defaults(handler=cmd_config)
+    examples_parser = commands.add_parser("examples", help="list the shipped scenario and sweep files")
+    examples_parser.set_defaults(handler=cmd_examples)
     track_parser = commands.add_parser("track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]")
     track_parser.add_argument("reports", help="CSV with a header t,x,y and optionally t_sensed, in arrival order")
     _configuration_arguments(track_parser)
@@ -224,9 +282,15 @@ def parser() -> argparse.ArgumentParser:
     return root
 
 
+#: The commands that play games, and so compile the kernels on an installation's first run.
+PLAYING = ("run", "figure", "sweep", "avoidance", "track")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
+    if args.command in PLAYING:
+        announce_compilation()
     try:
         return handler(args)
     except PegsnError as error:

@@ -29,6 +29,7 @@ and :func:`estimate` bounds a game's memory and work: above :data:`MEMORY_CAP_BY
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import math
@@ -37,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from pegsn.errors import PegsnError
@@ -66,8 +68,8 @@ class _Section(BaseModel):
 
 
 class SimConfig(_Section):
-    seed: int = Field(0, ge=0, le=SEED_MAX)
-    duration_s: float = Field(200.0, gt=0, le=DURATION_MAX_S)
+    seed: int = Field(0, ge=0, le=SEED_MAX, description="the game's seed: every random draw follows from it")
+    duration_s: float = Field(200.0, gt=0, le=DURATION_MAX_S, description="longest game [s]; it ends sooner once no evader is left")
     dt_s: float = Field(0.1, ge=STEP_MIN_S, le=STEP_MAX_S, description="control and physics step T_d")
     scan_period_s: float = Field(1.0, ge=STEP_MIN_S, le=STEP_MAX_S, description="sensing / tracking period delta")
 
@@ -84,8 +86,8 @@ class SimConfig(_Section):
 
 
 class RegionConfig(_Section):
-    width: float = Field(100.0, gt=0, le=LENGTH_MAX_M)
-    height: float = Field(100.0, gt=0, le=LENGTH_MAX_M)
+    width: float = Field(100.0, gt=0, le=LENGTH_MAX_M, description="the region's extent in x [m]")
+    height: float = Field(100.0, gt=0, le=LENGTH_MAX_M, description="the region's extent in y [m]")
 
     @property
     def area(self) -> float:
@@ -93,14 +95,14 @@ class RegionConfig(_Section):
 
 
 class NetworkConfig(_Section):
-    n_nodes: int = Field(400, ge=1, le=NODES_MAX)
-    deployment: Literal["grid", "uniform"] = "grid"
-    n_supernodes: int = Field(4, ge=1, le=SUPERNODES_MAX)
+    n_nodes: int = Field(400, ge=1, le=NODES_MAX, description="sensor nodes (a square number for the grid)")
+    deployment: Literal["grid", "uniform"] = Field("grid", description="nodes on a regular grid or uniform at random")
+    n_supernodes: int = Field(4, ge=1, le=SUPERNODES_MAX, description="supernodes that relay to the base station")
     r_t: float = Field(20.0, gt=0, le=LENGTH_MAX_M, description="transmission range R_t")
     r_s: float = Field(5.0, gt=0, le=LENGTH_MAX_M, description="sensing range R_s")
-    p_d: float = Field(0.95, ge=0.0, le=1.0)
-    alpha: float = Field(2.0, gt=0, le=10)
-    gamma: float = Field(1.0, gt=0, le=GAIN_MAX)
+    p_d: float = Field(0.95, ge=0.0, le=1.0, description="detection probability of an evader within r_s")
+    alpha: float = Field(2.0, gt=0, le=10, description="signal decay exponent: z = beta / (1 + gamma d^alpha)")
+    gamma: float = Field(1.0, gt=0, le=GAIN_MAX, description="signal decay scale gamma [m^-alpha]")
     beta: float | None = Field(None, gt=0, le=GAIN_MAX, description="default 2 (1 + gamma r_s^alpha)")
     eta: float = Field(2.0, gt=0, le=GAIN_MAX, description="detection threshold on z_i (> 0: fusion weights by z)")
     p_te: float = Field(0.05, ge=0.0, le=1.0, description="per-hop transmission failure")
@@ -125,10 +127,10 @@ class EvaderConfig(_Section):
     """``linear``: eq. (22); ``straight``: constant velocity (Fig. 5); ``smart``: eq. (22) plus
     fleeing from the nearest pursuer seen within ``sight_range``, ``reaction_delay_s`` late."""
 
-    count: int = Field(5, ge=0, le=AGENTS_MAX)
+    count: int = Field(5, ge=0, le=AGENTS_MAX, description="evaders in the game")
     model: Literal["linear", "straight", "smart"] = "linear"
-    speed_min: float = Field(0.2, ge=0, le=SPEED_MAX)
-    speed_max: float = Field(0.6, ge=0, le=SPEED_MAX)
+    speed_min: float = Field(0.2, ge=0, le=SPEED_MAX, description="slowest initial evader speed [m/s]")
+    speed_max: float = Field(0.6, ge=0, le=SPEED_MAX, description="fastest initial evader speed [m/s]")
     accel_noise_std: float = Field(0.05, ge=0, le=ACCEL_MAX, description="the truth's sqrt(Q) in eq. (22)")
     appear_within_s: float = Field(0.0, ge=0, le=DURATION_MAX_S, description="births uniform over [0, this]")
     mean_lifetime_s: float | None = Field(None, gt=0, le=DURATION_MAX_S, description="exponential lifetime; None: forever")
@@ -146,13 +148,13 @@ class EvaderConfig(_Section):
 
 
 class PursuerConfig(_Section):
-    count: int = Field(5, ge=0, le=AGENTS_MAX)
-    model: Literal["rigid-body", "double-integrator"] = "rigid-body"
+    count: int = Field(5, ge=0, le=AGENTS_MAX, description="pursuers in the game")
+    model: Literal["rigid-body", "double-integrator"] = Field("rigid-body", description="thrust-and-torque vehicle or the abstract double integrator (7)-(9)")
     u_max: float = Field(0.5, gt=0, le=ACCEL_MAX, description="per-axis acceleration bound U^o, eq. (8)")
     energy_budget: float = Field(500.0, gt=0, le=GAIN_MAX, description="E^o of eq. (9); the rigid body gets E = m^2 E^o")
-    start: Literal["uniform", "edge"] = "edge"
-    capture_radius: float = Field(2.0, gt=0, le=LENGTH_MAX_M)
-    capture_speed: float = Field(0.5, gt=0, le=SPEED_MAX)
+    start: Literal["uniform", "edge"] = Field("edge", description="pursuers start spread along the lower edge or uniform at random")
+    capture_radius: float = Field(2.0, gt=0, le=LENGTH_MAX_M, description="capture: within this distance [m] ...")
+    capture_speed: float = Field(0.5, gt=0, le=SPEED_MAX, description="... and this relative speed [m/s] (Definition 1)")
     safe_distance: float = Field(1.0, gt=0, le=LENGTH_MAX_M, description="epsilon of section VI")
     mass: float = Field(1.0, ge=1e-6, le=GAIN_MAX, description="m [kg] of eqs. (2)-(3)")
     inertia: float = Field(0.1, ge=1e-9, le=GAIN_MAX, description="I_z [kg m^2] of eq. (4)")
@@ -181,8 +183,8 @@ class TrackingConfig(_Section):
     gate: float = Field(13.8, gt=0, le=GAIN_MAX, description="chi-square gate on the innovation (2 dof)")
     confirm_hits: int = Field(3, ge=1, le=SCANS_MAX, description="reports before a track is confirmed")
     max_misses: int = Field(4, ge=1, le=SCANS_MAX, description="scans without report before deletion")
-    gospa_c: float = Field(10.0, gt=0, le=LENGTH_MAX_M)
-    gospa_p: float = Field(2.0, ge=1, le=10)
+    gospa_c: float = Field(10.0, gt=0, le=LENGTH_MAX_M, description="GOSPA cut-off distance c [m] (tracking quality)")
+    gospa_p: float = Field(2.0, ge=1, le=10, description="GOSPA order p")
     mcmcda_window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
     mcmcda_samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
     mcmcda_d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
@@ -320,13 +322,26 @@ class Config(_Section):
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def to_toml(self) -> str:
-        """The configuration as TOML text that :func:`load` reads back to an equal value."""
-        lines: list[str] = []
-        for section, values in self.model_dump(mode="json").items():
-            lines.append(f"[{section}]")
-            lines += [f"{key} = {_toml_value(value)}" for key, value in values.items() if value is not None]
-            lines.append("")
-        return "\n".join(lines)
+        """The whole configuration as TOML (tomli-w) that :func:`load` reads back to an equal value:
+        every key, those left unset (``None``, which TOML cannot hold) as commented lines."""
+        return _toml_tables(self, [])
+
+
+def _toml_tables(model: BaseModel, path: list[str]) -> str:
+    """``model`` as TOML tables under ``path``: its values, then its unset keys commented, then its
+    nested sections, each under its own header."""
+    values = model.model_dump(mode="json")
+    nested = [name for name in values if isinstance(getattr(model, name), BaseModel)]
+    plain = {k: v for k, v in values.items() if k not in nested and v is not None}
+    unset = [k for k, v in values.items() if k not in nested and v is None]
+    parts = []
+    if path:
+        body = tomli_w.dumps(plain)
+        description = {k: type(model).model_fields[k].description for k in unset}
+        parts.append(f"[{'.'.join(path)}]\n" + body + "".join(
+            f"# {k} = ...  (unset: {description[k] or 'no value'})\n" for k in unset))
+    parts += [_toml_tables(getattr(model, name), [*path, name]) for name in nested]
+    return "\n".join(parts)
 
 
 #: Caps on :func:`estimate`: a game above either is refused unless ``force`` (``--force``).
@@ -393,16 +408,6 @@ def check_cost(config: Config) -> None:
                              "(see pegsn.config.estimate); pass --force to play it anyway")
 
 
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, float):
-        return repr(value) if value == value and abs(value) != float("inf") else ("inf" if value > 0 else "-inf")
-    return str(value)
-
-
 def parse_override(text: str) -> tuple[list[str], Any]:
     """Split ``section.key=value`` into its key path and a TOML-typed value (bare words are strings)."""
     if "=" not in text:
@@ -455,13 +460,31 @@ def load(path: str | Path | None = None, overrides: list[str] = (), seed: int | 
     return build(data, overrides, seed, force=force)
 
 
+def _nearest(loc: tuple) -> str:
+    """The valid keys closest in spelling to an unknown one at ``loc``, as advice for its error line."""
+    model: type[BaseModel] = Config
+    for part in loc[:-1]:
+        field = model.model_fields.get(str(part))
+        default = field.default if field is not None else None
+        if not isinstance(default, BaseModel):
+            break
+        model = type(default)
+    names = list(model.model_fields)
+    prefix = ".".join(str(part) for part in loc[:-1])
+    close = difflib.get_close_matches(str(loc[-1]), names, n=3, cutoff=0.6)
+    if close:
+        return "did you mean " + " or ".join(f"{prefix + '.' if prefix else ''}{name}" for name in close) + \
+            "? (`pegsn config` lists every key)"
+    return f"the keys{' of ' + prefix if prefix else ''} are {', '.join(names)} (`pegsn config` lists every key)"
+
+
 def _one_line(error: ValidationError) -> str:
     """The first validation problem as ``field: what is allowed, got value``."""
     problem = error.errors()[0]
     field = ".".join(str(part) for part in problem["loc"])
     message = problem["msg"].removeprefix("Value error, ")
     if problem["type"] == "extra_forbidden":
-        return f"{field}: unknown key (check the spelling against `pegsn run --help`)"
+        return f"{field}: unknown key; {_nearest(problem['loc'])}"
     if message.split(":")[0].count(".") == 1 and ":" in message:
         return message  # a cross-field check already names its field
     got = problem.get("input")
