@@ -1,10 +1,13 @@
 # Two commands for a fresh clone: `make run` (the default game) and `make test` (the test suite).
-# Both build the virtual environment .venv first, from nothing, when pyproject.toml is newer.
+# Both build the virtual environment first, from nothing, when pyproject.toml is newer.
+# Another Python: `make test PYTHON=python3.13 VENV=.venv-3.13` (CI runs both, .ci/run).
 PYTHON ?= python3
-VENV := .venv
+VENV ?= .venv
 BIN := $(VENV)/bin
+# The suite on every core (pytest-xdist; games are seeded, so any number of workers gives the same results).
+PYTEST_ARGS ?= -q -n auto
 
-.PHONY: run test bench readme
+.PHONY: run test bench docs readme
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,11 +19,17 @@ run: $(VENV)/.installed
 	$(BIN)/pegsn run --out runs/default
 
 test: $(VENV)/.installed
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	for script in benchmarks/bench_*.py; do $(BIN)/python $$script; done
 
+# The documentation site (mkdocs-material, mkdocstrings), warnings as errors; written to site/.
+docs: $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
+
+# The README's configuration table, regenerated from the schema (tests/test_schema.py checks it).
 readme: $(VENV)/.installed
 	$(BIN)/python -m pegsn.schema README.md

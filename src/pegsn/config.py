@@ -100,7 +100,7 @@ class NetworkConfig(_Section):
     n_supernodes: int = Field(4, ge=1, le=SUPERNODES_MAX, description="supernodes that relay to the base station")
     r_t: float = Field(20.0, gt=0, le=LENGTH_MAX_M, description="transmission range R_t")
     r_s: float = Field(5.0, gt=0, le=LENGTH_MAX_M, description="sensing range R_s")
-    p_d: float = Field(0.95, ge=0.0, le=1.0, description="detection probability of an evader within r_s")
+    p_d: float = Field(0.95, ge=0.0, le=1.0, description="a node's detection probability of an object within r_s")
     alpha: float = Field(2.0, gt=0, le=10, description="signal decay exponent: z = beta / (1 + gamma d^alpha)")
     gamma: float = Field(1.0, gt=0, le=GAIN_MAX, description="signal decay scale gamma [m^-alpha]")
     beta: float | None = Field(None, gt=0, le=GAIN_MAX, description="default 2 (1 + gamma r_s^alpha)")

@@ -83,7 +83,9 @@ def markdown(listed: list[Key]) -> str:
                       *(row([f"`{k.name}`", k.type, f"`{k.default}`", k.bound, k.description]) for k in listed)]) + "\n"
 
 
-BEGIN, END = "<!-- begin: pegsn config --markdown -->", "<!-- end: pegsn config --markdown -->"
+#: The README's markers around the table (the inner ones let the docs site include it, pymdownx.snippets).
+BEGIN = "<!-- begin: pegsn config --markdown -->\n<!-- --8<-- [start:configuration-table] -->"
+END = "<!-- --8<-- [end:configuration-table] -->\n<!-- end: pegsn config --markdown -->"
 
 
 def readme_table(text: str) -> str:
