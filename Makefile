@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 # The suite on every core (pytest-xdist; games are seeded, so any number of workers gives the same results).
 PYTEST_ARGS ?= -q -n auto
 
-.PHONY: run test bench docs readme
+.PHONY: run test bench docs readme mutation
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,3 +33,9 @@ docs: $(VENV)/.installed
 # The README's configuration table, regenerated from the schema (tests/test_schema.py checks it).
 readme: $(VENV)/.installed
 	$(BIN)/python -m pegsn.schema README.md
+
+# Mutation testing (not in CI's default run): mutmut over the core modules, one at a time, niced;
+# scores in mutation/scores.json, survivors in mutation/NAME.survivors.txt (tests/mutation.py).
+mutation: $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
+	nice -n 10 $(BIN)/python tests/mutation.py
