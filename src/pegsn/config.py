@@ -193,7 +193,8 @@ class SensingConfig(_Section):
     reports travel over the command link (``link.p_loss``, ``link.delay_s``); see
     :mod:`pegsn.network.onboard`."""
 
-    mode: Literal["network", "onboard", "both"] = "network"
+    mode: Literal["network", "onboard", "both"] = Field(
+        "network", description="who senses the evaders: the sensor network, the pursuers on board, or both")
     onboard_range: float = Field(10.0, gt=0, le=LENGTH_MAX_M, description="R_o [m]: each pursuer senses evaders this close")
     onboard_p_d: float = Field(0.95, ge=0.0, le=1.0, description="on-board detection probability within R_o")
     onboard_noise_std: float = Field(1.25, ge=0, le=LENGTH_MAX_M, description="on-board position noise per axis [m]")
@@ -206,7 +207,9 @@ class SearchConfig(_Section):
     (:mod:`pegsn.search`): ``none`` (the surplus policy), or the greedy policies of Vidal et al. (2002)
     on the map of undetected evaders."""
 
-    method: Literal["none", "local-max", "global-max"] = "none"
+    method: Literal["none", "local-max", "global-max"] = Field(
+        "none", description="where idle pursuers look while evaders are missing: none (the surplus policy) "
+        "or a greedy policy on the search map")
     cell_m: float = Field(5.0, ge=0.1, le=LENGTH_MAX_M, description="the search map's cell [m]")
     reach_s: float = Field(20.0, gt=0, le=DURATION_MAX_S, description="local-max: cells a pursuer reaches from rest within this [s]")
 
