@@ -83,17 +83,24 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from pegsn.experiments.sweep import load_sweep, run_sweep
+    from pegsn.experiments.sweep import EXIT_FAILED_GAMES, GAME_TIMEOUT_S, load_sweep, run_sweep
 
     sweep = load_sweep(args.sweep, force=args.force)
     out = _out(args.out, Path("runs") / "sweeps" / Path(args.sweep).stem)
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                        progress=not args.quiet)
+                        progress=not args.quiet, game_timeout_s=args.game_timeout or GAME_TIMEOUT_S, dashboard=args.dashboard)
+    if outcome.dashboard:
+        stderr.print(f"dashboard (while the sweep ran): {outcome.dashboard}", markup=False)
+    if outcome.retried:
+        stderr.print(f"retried {len(outcome.retried)} failed games: "
+                     + ", ".join(f"point {point} seed {seed}" for point, seed in outcome.retried[:10])
+                     + (" ..." if len(outcome.retried) > 10 else ""), markup=False, soft_wrap=True)
     for line in outcome.errors[:5]:
         stderr.print(f"failed: {line}", markup=False)
     stderr.print(f"{outcome.played} games played ({outcome.failed} failed), {outcome.skipped} already done, "
-                 f"in {outcome.wall_time_s:.1f} s on {outcome.workers} workers; rows in {outcome.results}")
-    return 0
+                 f"in {outcome.wall_time_s:.1f} s on {outcome.workers} workers; rows in {outcome.results}",
+                 markup=False, soft_wrap=True)
+    return EXIT_FAILED_GAMES if outcome.failed else 0
 
 
 def cmd_avoidance(args: argparse.Namespace) -> int:
@@ -183,13 +190,20 @@ def parser() -> argparse.ArgumentParser:
     figure_parser.add_argument("--out", help="output folder (default runs/NAME)")
     figure_parser.add_argument("--seed", type=int, default=0)
     figure_parser.set_defaults(handler=cmd_figure)
-    sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask")
+    sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask "
+                                       "(exit status 3 when any game failed)")
     sweep_parser.add_argument("sweep", help="sweep TOML file (base config, grid or points, seeds)")
     sweep_parser.add_argument("--workers", type=int, help="local worker processes (default: one per CPU)")
     sweep_parser.add_argument("--scheduler", metavar="ADDRESS",
                               help="an existing Dask scheduler, e.g. tcp://host:8786")
     sweep_parser.add_argument("--out", help="output folder (default runs/sweeps/<sweep file name>)")
-    sweep_parser.add_argument("--resume", action="store_true", help="skip the games already in the results")
+    sweep_parser.add_argument("--resume", action="store_true",
+                              help="play the games not yet in the results and retry the failed ones "
+                              "(refused if the sweep file changed, but for more seeds)")
+    sweep_parser.add_argument("--game-timeout", type=float, metavar="SECONDS",
+                              help="stop a game after this much wall time and record it as failed (default 600)")
+    sweep_parser.add_argument("--dashboard", action="store_true",
+                              help="run the local cluster's Dask dashboard, on 127.0.0.1 only (default: off)")
     sweep_parser.add_argument("--quiet", action="store_true", help="no progress bar")
     _force_argument(sweep_parser)
     sweep_parser.set_defaults(handler=cmd_sweep)

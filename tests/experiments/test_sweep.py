@@ -137,7 +137,7 @@ def raise_on_seed_1(config):
 @pytest.fixture(scope="module")
 def threads_client():
     """An in-process cluster (threads), so a test's own game function needs no import on a worker."""
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0",
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
 
@@ -192,7 +192,8 @@ def test_a_killed_worker_s_games_are_retried_elsewhere_and_recorded_once(tmp_pat
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this module
     sweep = build_sweep(spec(seeds=4))
     marker = tmp_path / "died"
-    outcome = run_sweep(sweep, tmp_path / "out", client=two_processes, progress=False,
+    # cannot hang: a game stops after 60 s, and the sweep gives up on futures once none ends for 180 s
+    outcome = run_sweep(sweep, tmp_path / "out", client=two_processes, progress=False, game_timeout_s=60,
                         game_fn=functools.partial(die_the_first_time, marker=str(marker)))
     assert marker.read_text().isdigit()  # a worker process did die in the middle of a game
     assert (outcome.played, outcome.failed) == (8, 0), outcome.errors

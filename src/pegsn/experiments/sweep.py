@@ -24,17 +24,35 @@ the comparison of two points is paired, game by game (common random numbers).
 Games run on ``dask.distributed``: a ``LocalCluster`` of worker processes, or an existing
 cluster by address. Rows stream to ``OUT/parts/*.parquet`` as games finish (each part
 written atomically) and are merged into ``OUT/results.parquet``, sorted by (point, seed),
-when the sweep ends or is interrupted. ``resume`` skips every game whose configuration hash
-is already recorded. A game that raises is recorded with its error; a game whose worker
-dies is rescheduled by the scheduler on another worker, and the client keeps the first
-result of each game only, so the file holds every game exactly once.
+when the sweep ends or is interrupted. Rows are keyed by (point, seed): the merged file holds
+each game once, a successful row winning over a failed one.
+
+The file's metadata records the sweep's specification and its hash (:meth:`Sweep.fingerprint`:
+the sweep file's keys and the base configuration's values). ``resume`` replays the games not
+yet recorded and those that failed (listed in :attr:`SweepOutcome.retried`), and refuses, in one
+line naming what changed, a specification that is not the recorded one; the single change it
+takes is more ``seeds``, whose games then extend every point. A recorded game whose
+configuration hash differs (a pegsn with other defaults) is refused the same way.
+
+Each game has a time limit (``game_timeout_s``, ``--game-timeout``, default
+:data:`GAME_TIMEOUT_S`): past it the game is stopped in its worker and recorded as failed. A
+game whose worker dies is rescheduled by the scheduler on another worker, and the client keeps
+the first result of each game only. A future that can never complete (its task lost, or no game
+finishing for longer than a time limit plus :data:`STALL_GRACE_S`) is recorded as failed, so a
+sweep always ends. ``pegsn sweep`` exits with :data:`EXIT_FAILED_GAMES` when any game failed.
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
+import hashlib
 import itertools
+import json
 import logging
 import os
+import secrets
+import threading
 import time
 import tomllib
 import traceback
@@ -46,7 +64,7 @@ from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 import pegsn
 from pegsn import config as configuration
@@ -58,6 +76,18 @@ RESULTS = "results.parquet"
 PARTS = "parts"
 SWEEP_FILE = "sweep.toml"
 SPEC_METADATA_KEY = b"pegsn.sweep"
+#: The hash of :meth:`Sweep.fingerprint`, and the fingerprint itself (JSON), in the file's metadata.
+SPEC_HASH_KEY, FINGERPRINT_KEY = b"pegsn.sweep.hash", b"pegsn.sweep.fingerprint"
+#: Default per-game time limit [s] of ``--game-timeout``.
+GAME_TIMEOUT_S = 600.0
+#: How much longer than a time limit the client waits for any game to finish before it gives up [s].
+STALL_GRACE_S = 120.0
+#: How often the client polls for finished games, and after how long without one it checks for lost tasks [s].
+POLL_S, LOST_CHECK_S = 0.05, 5.0
+#: Most games one sweep may hold (every game is a row and a task).
+GAMES_MAX = 1_000_000
+#: ``pegsn sweep``'s exit status when any game failed (its row holds the error; --resume retries it).
+EXIT_FAILED_GAMES = 3
 #: Bookkeeping columns of every row, before the overrides and the metrics.
 HEAD = ("point", "label", "seed", "config_hash", "version", "error")
 
@@ -80,8 +110,8 @@ class SweepSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
     base: str | None = Field(None, description="configuration TOML, relative to the sweep file")
-    seeds: int = Field(ge=1, description="number of seeds per point")
-    seed_start: int = Field(0, ge=0)
+    seeds: int = Field(ge=1, le=GAMES_MAX, strict=True, description="number of seeds per point")
+    seed_start: int = Field(0, ge=0, le=configuration.SEED_MAX, strict=True)
     compare: str | None = Field(None, description="override key that `pegsn report` pairs by")
     common: dict[str, Any] = Field(default_factory=dict, alias="set")
     grid: dict[str, list[Any]] = Field(default_factory=dict)
@@ -106,6 +136,15 @@ class SweepSpec(BaseModel):
                 raise ValueError(f"grid.{key}: needs at least one value")
         return grid
 
+    @model_validator(mode="after")
+    def _sizes(self) -> SweepSpec:
+        if self.seed_start + self.seeds - 1 > configuration.SEED_MAX:
+            raise ValueError(f"seed_start: the last seed, seed_start + seeds - 1, must be <= {configuration.SEED_MAX}")
+        points = max(len(self.points), 1) * functools.reduce(lambda a, b: a * len(b), self.grid.values(), 1)
+        if points * self.seeds > GAMES_MAX:
+            raise ValueError(f"seeds: {points} points x {self.seeds} seeds is more than {GAMES_MAX} games")
+        return self
+
     def point_overrides(self) -> list[dict[str, Any]]:
         """The overrides of every grid point: each entry of ``points`` times the grid's product."""
         keys = list(self.grid)
@@ -119,22 +158,25 @@ class SweepSpec(BaseModel):
 
 @dataclass(frozen=True, kw_only=True)
 class Game:
-    """One (point, seed) of a sweep: its configuration and the row head it is recorded under."""
+    """One (point, seed) of a sweep: its configuration and the row head it is recorded under.
+
+    The configuration is the point's, validated once, with this seed: made when asked for, so a
+    sweep of many seeds holds one configuration per point, not per game.
+    """
 
     point: int
     label: str
     overrides: dict[str, Any]
-    config: Config
-    config_hash: str
+    point_config: Config
+    seed: int
 
     @property
-    def seed(self) -> int:
-        return self.config.sim.seed
+    def config(self) -> Config:
+        return self.point_config.model_copy(update={"sim": self.point_config.sim.model_copy(update={"seed": self.seed})})
 
-    @property
-    def key(self) -> str:
-        """The Dask task key: one task per distinct configuration."""
-        return f"pegsn-game-{self.config_hash}"
+    @functools.cached_property
+    def config_hash(self) -> str:
+        return self.config.digest()
 
     def head(self) -> dict[str, Any]:
         return {"point": self.point, "label": self.label, "seed": self.seed, "config_hash": self.config_hash,
@@ -148,10 +190,21 @@ class Sweep:
     spec: SweepSpec
     games: list[Game]
     text: str = ""
+    base: dict[str, Any] = field(default_factory=dict)
 
     @property
     def override_keys(self) -> list[str]:
         return list(dict.fromkeys(key for game in self.games for key in game.overrides))
+
+    def fingerprint(self) -> dict[str, Any]:
+        """What the results depend on: the sweep file's keys, with the base configuration's values
+        in place of its file name (an edited base file is a changed sweep)."""
+        spec = self.spec.model_dump(mode="json", by_alias=True, exclude={"base"})
+        return {**spec, "base": self.base}
+
+    def digest(self) -> str:
+        """Short stable hash of :meth:`fingerprint`."""
+        return hashlib.sha256(json.dumps(self.fingerprint(), sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _merged(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
@@ -175,27 +228,27 @@ def build_sweep(spec: SweepSpec, base_dir: Path = Path("."), text: str = "", *, 
     """Validate every point's configuration and expand the (point, seed) games, point-major.
 
     ``force``: accept games above the caps of :func:`pegsn.config.check_cost`."""
-    base = configuration.load(base_dir / spec.base, force=True).model_dump(mode="json") if spec.base else {}
-    base = _merged(base, spec.common)
+    base_values = configuration.load(base_dir / spec.base, force=True).model_dump(mode="json") if spec.base else {}
+    base = _merged(base_values, spec.common)
     games: list[Game] = []
     seen: dict[str, int] = {}
     for point, overrides in enumerate(spec.point_overrides()):
         label = label_of(overrides)
         data = _merged(base, overrides)
         try:
-            configs = [configuration.build(data, seed=seed, force=force) for seed in spec.seed_values]
+            config = configuration.build(data, seed=spec.seed_start, force=force)
         except PegsnError as error:
             raise PegsnError(f"point {point} ({label}): {error}") from None
-        first = configs[0].digest()
+        first = config.digest()
         if first in seen:
             raise PegsnError(f"point {point} ({label}): the same configuration as point {seen[first]}")
         seen[first] = point
-        games += [Game(point=point, label=label, overrides=overrides, config=config,
-                       config_hash=config.digest()) for config in configs]
+        games += [Game(point=point, label=label, overrides=overrides, point_config=config, seed=seed)
+                  for seed in spec.seed_values]
     keys = {key for game in games for key in game.overrides}
     if spec.compare is not None and spec.compare not in keys:
         raise PegsnError(f"compare: {spec.compare!r} is not an override key; choose one of {sorted(keys)}")
-    return Sweep(spec=spec, games=games, text=text)
+    return Sweep(spec=spec, games=games, text=text, base=base_values)
 
 
 def load_sweep(path: str | Path, *, force: bool = False) -> Sweep:
@@ -225,11 +278,53 @@ def default_game(config: Config) -> dict[str, Any]:
     return run(config).summary()
 
 
-def play(game: Game, game_fn: Callable[[Config], dict[str, Any]] = default_game) -> dict[str, Any]:
-    """Play one game (on a worker) and return its row; an exception becomes the row's ``error``."""
+class GameTimeout(Exception):
+    """A game ran past its time limit (raised inside the game's thread by :func:`time_limit`)."""
+
+
+@contextmanager
+def time_limit(seconds: float | None):
+    """Raise :class:`GameTimeout` in the calling thread once ``seconds`` of wall time have passed.
+
+    A timer thread raises it asynchronously (``PyThreadState_SetAsyncExc``), so it works in a Dask
+    worker's thread, where signals cannot: the game stops at its next Python instruction (a
+    compiled kernel finishes its call first). A pending raise is withdrawn if the block ends first.
+    """
+    if seconds is None:
+        yield
+        return
+    thread, lock, state = threading.get_ident(), threading.Lock(), {"open": True, "fired": False}
+
+    def fire() -> None:
+        with lock:
+            if state["open"]:
+                state["fired"] = True
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread), ctypes.py_object(GameTimeout))
+
+    timer = threading.Timer(seconds, fire)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        with lock:
+            state["open"] = False
+            if state["fired"]:  # raised, or still pending: withdraw a pending one
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread), None)
+        timer.cancel()
+
+
+def play(game: Game, game_fn: Callable[[Config], dict[str, Any]] = default_game,
+         timeout_s: float | None = None) -> dict[str, Any]:
+    """Play one game (on a worker) and return its row; an exception or a timeout becomes the row's ``error``."""
     head = game.head()
     try:
-        metrics = game_fn(game.config)
+        try:
+            with time_limit(timeout_s):
+                metrics = game_fn(game.config)
+        except GameTimeout:
+            head["error"] = f"GameTimeout: stopped after the time limit of {timeout_s:g} s"
+            return head
     except Exception as exc:  # noqa: BLE001 - the sweep records any game failure and goes on
         last = traceback.extract_tb(exc.__traceback__)[-1]
         head["error"] = f"{type(exc).__name__}: {exc} ({Path(last.filename).name}:{last.lineno})"
@@ -276,8 +371,26 @@ class ResultStore:
 
     def rows(self) -> list[dict[str, Any]]:
         """Every recorded row: the merged file, then any parts left by an interrupted sweep."""
-        paths = ([self.results] if self.results.exists() else []) + list(self.part_paths())
-        return [row for path in paths for row in pq.read_table(path).to_pylist()]
+        return [row for path in self._paths() for row in self._read(path).to_pylist()]
+
+    def recorded_fingerprint(self) -> tuple[str | None, dict[str, Any] | None]:
+        """The (hash, fingerprint) the first recorded file holds; (None, None) for an older pegsn's."""
+        for path in self._paths():
+            metadata = pq.read_schema(path).metadata or {}
+            digest, text = metadata.get(SPEC_HASH_KEY), metadata.get(FINGERPRINT_KEY)
+            return (digest.decode(), json.loads(text)) if digest and text else (None, None)
+        return None, None
+
+    def _paths(self) -> list[Path]:
+        return ([self.results] if self.results.exists() else []) + list(self.part_paths())
+
+    @staticmethod
+    def _read(path: Path) -> pa.Table:
+        try:
+            return pq.read_table(path)
+        except (OSError, pa.ArrowInvalid) as error:
+            raise PegsnError(f"{path}: not a readable Parquet file ({error}); move it away to replay its "
+                             "games") from None
 
     def append(self, rows: list[dict[str, Any]]) -> None:
         if not rows:
@@ -289,8 +402,13 @@ class ResultStore:
         self._write(table_of(rows), path)
 
     def merge(self) -> Path:
-        """Fold the parts into ``results.parquet``: one row per configuration hash, (point, seed) order."""
-        unique = {row["config_hash"]: row for row in reversed(self.rows())}
+        """Fold the parts into ``results.parquet``: one row per (point, seed), in that order; a game's
+        successful row wins over its failed ones, and among equals the latest."""
+        unique: dict[tuple[int, int], dict[str, Any]] = {}
+        for row in self.rows():
+            key = (row["point"], row["seed"])
+            if key not in unique or row["error"] is None or unique[key]["error"] is not None:
+                unique[key] = row
         rows = sorted(unique.values(), key=lambda row: (row["point"], row["seed"]))
         self._write(table_of(rows), self.results)
         for path in self.part_paths():
@@ -311,7 +429,7 @@ class ResultStore:
 
 @dataclass
 class SweepOutcome:
-    """What a sweep did: where the rows are, how many games it played, skipped and saw fail."""
+    """What a sweep did: where the rows are, how many games it played, skipped, retried and saw fail."""
 
     results: Path
     played: int = 0
@@ -320,13 +438,25 @@ class SweepOutcome:
     wall_time_s: float = 0.0
     workers: int = 0
     errors: list[str] = field(default_factory=list)
+    retried: list[tuple[int, int]] = field(default_factory=list)
+    dashboard: str | None = None
+
+
+def max_workers() -> int:
+    """The CPUs this process may run on: the bound of ``--workers`` for a local cluster."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 @contextmanager
-def dask_client(workers: int | None = None, scheduler: str | None = None):
+def dask_client(workers: int | None = None, scheduler: str | None = None, dashboard: bool = False):
     """A ``distributed.Client`` on an existing scheduler, or on a fresh ``LocalCluster``.
 
-    The local cluster has ``workers`` single-threaded worker processes (default: one per CPU).
+    The local cluster has ``workers`` single-threaded worker processes (default and bound: one per
+    CPU, :func:`max_workers`); its scheduler listens on the loopback interface only, and its
+    dashboard runs only if asked for, on loopback too.
     """
     from distributed import Client, LocalCluster
 
@@ -338,39 +468,110 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         with client:
             yield client
         return
-    workers = (os.cpu_count() or 1) if workers is None else workers
-    if workers < 1:
-        raise PegsnError(f"--workers: must be >= 1, got {workers}")
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+    workers = check_workers(workers)
+    # The scheduler's HTTP server (health and metrics routes) runs even without the dashboard's pages.
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": dashboard},
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
+
+
+def check_workers(workers: int | None) -> int:
+    """``--workers`` (default: every CPU), refused outside [1, :func:`max_workers`]."""
+    bound = max_workers()
+    if workers is None:
+        return bound
+    if not 1 <= workers <= bound:
+        raise PegsnError(f"--workers: must be within [1, {bound}] (the CPUs of this machine), got {workers}")
+    return workers
+
+
+def check_resume(sweep: Sweep, store: ResultStore) -> set[tuple[int, int]]:
+    """The (point, seed) of the games ``store`` holds done; refuses results of another specification."""
+    digest, recorded = store.recorded_fingerprint()
+    if digest is not None and digest != sweep.digest():
+        changes = _changes(recorded, sweep.fingerprint())
+        if changes != [("seeds",)] or recorded["seeds"] > sweep.spec.seeds:
+            raise PegsnError(f"--resume: the sweep changed since {store.out} was written ("
+                             + "; ".join(_describe(key, recorded, sweep.fingerprint()) for key in changes)
+                             + "); only more seeds may be added: restore the sweep file or choose a new --out")
+    games = {(game.point, game.seed): game for game in sweep.games}
+    done = set()
+    for row in store.rows():
+        key = (row["point"], row["seed"])
+        game = games.get(key)
+        if game is None:
+            raise PegsnError(f"--resume: {store.out} holds point {key[0]} seed {key[1]}, which this sweep "
+                             "does not; choose a new --out")
+        if row["config_hash"] != game.config_hash:
+            raise PegsnError(f"--resume: point {key[0]} seed {key[1]} was played with another configuration "
+                             f"(hash {row['config_hash']}, now {game.config_hash}: pegsn {row['version']} "
+                             f"then, {pegsn.__version__} now); choose a new --out")
+        if row["error"] is None:
+            done.add(key)
+    return done
+
+
+def _changes(old: dict[str, Any], new: dict[str, Any], path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
+    """The key paths whose values differ between two nested dicts."""
+    changed = []
+    for key in dict.fromkeys([*old, *new]):
+        a, b = old.get(key), new.get(key)
+        if isinstance(a, dict) and isinstance(b, dict):
+            changed += _changes(a, b, (*path, key))
+        elif a != b:
+            changed.append((*path, key))
+    return changed
+
+
+def _describe(path: tuple[str, ...], old: dict[str, Any], new: dict[str, Any]) -> str:
+    def value(data: Any) -> Any:
+        for key in path:
+            data = data.get(key) if isinstance(data, dict) else None
+        return data
+
+    return f"{'.'.join(path)}: {json.dumps(value(old))} -> {json.dumps(value(new))}"
 
 
 def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, game_fn: Callable[[Config], dict[str, Any]] = default_game,
               on_row: Callable[[dict[str, Any]], None] | None = None, progress: bool = True,
-              flush_rows: int = 64, flush_s: float = 2.0, client=None) -> SweepOutcome:
-    """Play every game of ``sweep`` not yet in ``out`` and stream the rows to Parquet.
+              flush_rows: int = 64, flush_s: float = 2.0, client=None,
+              game_timeout_s: float | None = GAME_TIMEOUT_S, dashboard: bool = False) -> SweepOutcome:
+    """Play every game of ``sweep`` not yet done in ``out`` and stream the rows to Parquet.
 
     ``client``: an open ``distributed.Client`` to use (else one is made from ``workers`` /
     ``scheduler``). ``on_row(row)`` is called on the client for each finished game.
+    ``game_timeout_s``: each game's time limit (None: none).
     """
     out = output.check_folder(out)
-    store = ResultStore(out, {SPEC_METADATA_KEY: sweep.spec.model_dump_json(by_alias=True).encode()})
+    if game_timeout_s is not None and not 0 < game_timeout_s <= configuration.DURATION_MAX_S:
+        raise PegsnError(f"--game-timeout: must be within (0, {configuration.DURATION_MAX_S:g}] s, got {game_timeout_s}")
+    if client is None and scheduler is None:
+        check_workers(workers)
+    metadata = {SPEC_METADATA_KEY: sweep.spec.model_dump_json(by_alias=True).encode(),
+                SPEC_HASH_KEY: sweep.digest().encode(),
+                FINGERPRINT_KEY: json.dumps(sweep.fingerprint(), sort_keys=True).encode()}
+    store = ResultStore(out, metadata)
     if store.exists() and not resume:
         raise PegsnError(f"--out {out}: already holds sweep results; pass --resume or choose another folder")
-    done = {row["config_hash"] for row in store.rows()} if resume else set()
-    todo = [game for game in sweep.games if game.config_hash not in done]
-    outcome = SweepOutcome(results=store.results, skipped=len(sweep.games) - len(todo))
+    done = check_resume(sweep, store) if resume else set()
+    recorded = {(row["point"], row["seed"]) for row in store.rows()} if resume else set()
+    todo = [game for game in sweep.games if (game.point, game.seed) not in done]
+    outcome = SweepOutcome(results=store.results, skipped=len(sweep.games) - len(todo),
+                           retried=sorted((g.point, g.seed) for g in todo if (g.point, g.seed) in recorded))
     start = time.perf_counter()
-    with nullcontext(client) if client is not None or not todo else dask_client(workers, scheduler) as active:
+    with nullcontext(client) if client is not None or not todo else dask_client(workers, scheduler,
+                                                                                 dashboard) as active:
         output.claim(out, files=(RESULTS, PARTS, SWEEP_FILE))
         if sweep.text:
             (out / SWEEP_FILE).write_text(sweep.text)
         try:
             if todo:
                 outcome.workers = len(active.scheduler_info()["workers"])
-                _play_all(active, todo, store, outcome, game_fn, on_row, progress, flush_rows, flush_s)
+                outcome.dashboard = active.dashboard_link if dashboard else None
+                _play_all(active, todo, store, outcome, game_fn, on_row, progress, flush_rows, flush_s,
+                          game_timeout_s)
         finally:
             store.merge()
             outcome.wall_time_s = time.perf_counter() - start
@@ -378,33 +579,64 @@ def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None, scheduler:
 
 
 def _play_all(client, todo: list[Game], store: ResultStore, outcome: SweepOutcome, game_fn, on_row,
-              progress: bool, flush_rows: int, flush_s: float) -> None:
+              progress: bool, flush_rows: int, flush_s: float, timeout_s: float | None) -> None:
+    """Submit every game, record each first result as it comes, and give up on futures that cannot end.
+
+    Keys carry a token of this run, so a key of an earlier run on the same cluster (still being
+    released) is never reused. A future that is lost or cancelled, or every pending one once no
+    game has finished for ``timeout_s + STALL_GRACE_S``, is recorded as failed.
+    """
     from distributed import as_completed
 
-    by_key = {game.key: game for game in todo}
-    futures = [client.submit(play, game, game_fn, key=game.key, pure=False) for game in todo]
+    token = secrets.token_hex(4)
+    by_key = {f"pegsn-game-{token}-{game.point}-{game.seed}": game for game in todo}
+    futures = [client.submit(play, game, game_fn, timeout_s, key=key, pure=False) for key, game in by_key.items()]
+    pending = set(futures)
     buffer: list[dict[str, Any]] = []
-    recorded: set[str] = set()
-    last_flush = time.monotonic()
+    last_flush = last_done = time.monotonic()
+    stall_s = (timeout_s if timeout_s is not None else GAME_TIMEOUT_S) + STALL_GRACE_S
+
+    def record(future, error: BaseException | None = None) -> None:
+        nonlocal buffer, last_flush
+        pending.discard(future)
+        game = by_key[future.key]
+        if error is None and future.status != "finished":
+            error = future.exception() if future.status == "error" else RuntimeError(f"its task was {future.status}")
+        row = failed_row(game, error) if error is not None else future.result()
+        buffer.append(row)
+        outcome.played += 1
+        if row["error"] is not None:
+            outcome.failed += 1
+            outcome.errors.append(f"point {game.point} seed {game.seed}: {row['error']}")
+        advance(row["error"] is not None)
+        if on_row is not None:
+            on_row(row)
+        if len(buffer) >= flush_rows or time.monotonic() - last_flush >= flush_s:
+            store.append(buffer)
+            buffer, last_flush = [], time.monotonic()
+
     with sweep_progress(len(todo), quiet=not progress) as advance:
         try:
-            for future, value in as_completed(futures, with_results=True, raise_errors=False):
-                game = by_key[future.key]
-                if game.key in recorded:
+            finished = as_completed(futures)
+            while pending:
+                batch = [future for future in finished.next_batch(block=False) if future in pending]
+                for future in batch:
+                    record(future)
+                now = time.monotonic()
+                if batch:
+                    last_done = now
                     continue
-                recorded.add(game.key)
-                row = value if isinstance(value, dict) else failed_row(game, value)
-                buffer.append(row)
-                outcome.played += 1
-                if row["error"] is not None:
-                    outcome.failed += 1
-                    outcome.errors.append(f"point {game.point} seed {game.seed}: {row['error']}")
-                advance(row["error"] is not None)
-                if on_row is not None:
-                    on_row(row)
-                if len(buffer) >= flush_rows or time.monotonic() - last_flush >= flush_s:
+                time.sleep(POLL_S)
+                if now - last_done > LOST_CHECK_S:
+                    for future in [f for f in pending if f.status in ("lost", "cancelled")]:
+                        record(future, RuntimeError(f"its task was {future.status} and can never complete"))
+                if now - last_done > stall_s:
+                    workers = len(client.scheduler_info()["workers"])
+                    for future in list(pending):
+                        record(future, TimeoutError(f"no game finished in {stall_s:g} s ({workers} workers left)"))
+                if buffer and now - last_flush >= flush_s:
                     store.append(buffer)
-                    buffer, last_flush = [], time.monotonic()
+                    buffer, last_flush = [], now
         finally:
             store.append(buffer)
             client.cancel([future for future in futures if not future.done()])
