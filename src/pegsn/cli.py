@@ -139,6 +139,27 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+TRACK_KEYS = """\
+the model is the configuration's; set it for your data with --set or CONFIG.toml:
+  sim.scan_period_s                   scan period, the reports' time grid [s] (1)
+  region.width, region.height         the surveyed region [m] (100)
+  network.p_d                         detection probability per scan (0.95)
+  tracking.mcmcda_false_alarm_rate    false alarms per scan over the region (network.false_alarm_rate)
+  tracking.measurement_noise_std      sqrt(R) [m] (network.r_s / 4)
+  tracking.accel_noise_std            sqrt(Q) of model (22) [m/s^2] (0.15)
+  tracking.mcmcda_v0_std              velocity prior of a new track per axis [m/s] (evaders.speed_max)
+  tracking.mcmcda_v_bar               largest speed of a track's neighbourhood [m/s]
+  tracking.mcmcda_birth_rate          new targets per scan over the region (0.05)
+  tracking.mcmcda_p_z                 per-scan probability that a track ends (0.01)
+  tracking.mcmcda_d_bar               longest gap between two reports of a track [scans] (3)
+  tracking.mcmcda_max_delay           scans by which 99% of reports arrive (the file's own)
+  tracking.mcmcda_lag                 scans after which an association is final (max_delay + d_bar)
+  tracking.mcmcda_window              scans in the sliding window (max(10, lag + d_bar + 1))
+example:
+  pegsn track reports.csv --set network.p_d=0.85 --set tracking.mcmcda_false_alarm_rate=6 --out tracks.csv
+"""
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     from pegsn.tracking.cli_track import cmd_track as track
 
@@ -206,11 +227,17 @@ def parser() -> argparse.ArgumentParser:
     avoidance_parser.add_argument("--seeds", type=int, default=20, help="seeds per mode (default 20)")
     avoidance_parser.add_argument("--out", help="output folder (default runs/avoidance-SCENARIO)")
     avoidance_parser.set_defaults(handler=cmd_avoidance)
-    track_parser = commands.add_parser("track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]")
+    track_parser = commands.add_parser(
+        "track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=TRACK_KEYS)
     track_parser.add_argument("reports", help="CSV with a header t,x,y and optionally t_sensed, in arrival order")
     _configuration_arguments(track_parser)
     track_parser.add_argument("--out", required=True, help="output CSV, one row per track and scan")
     track_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    track_parser.add_argument(
+        "--mode", choices=["offline", "online"], default="offline",
+        help="offline (default): the whole file at once, each report at its sensing scan, the window never past "
+        "the last sensing scan; online: what the game's base station publishes scan by scan, reports as they arrive")
     track_parser.set_defaults(handler=cmd_track)
     return root
 

@@ -183,7 +183,13 @@ class TrackingConfig(_Section):
     max_misses: int = Field(4, ge=1, le=SCANS_MAX, description="scans without report before deletion")
     gospa_c: float = Field(10.0, gt=0, le=LENGTH_MAX_M)
     gospa_p: float = Field(2.0, ge=1, le=10)
-    mcmcda_window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
+    mcmcda_window: int | None = Field(None, ge=2, le=60, description="scans in the sliding window; default max(10, lag + d_bar + 1)")
+    mcmcda_lag: int | None = Field(None, ge=0, le=60, description="scans after which a report's association is final; default max_delay + d_bar")
+    mcmcda_max_delay: int | None = Field(
+        None, ge=0, le=60, description="scans by which 99% of reports arrive; default from the network's delay model "
+        "(eq. 1 over the farthest node's hops), in pegsn track the file's own 99th percentile")
+    mcmcda_v0_std: float | None = Field(None, gt=0, le=SPEED_MAX, description="velocity prior of a new track, per axis [m/s]; default evaders.speed_max")
+    mcmcda_false_alarm_rate: float | None = Field(None, gt=0, le=RATE_MAX, description="false alarms per scan over the region; default network.false_alarm_rate")
     mcmcda_samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
     mcmcda_d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
     mcmcda_v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
@@ -373,9 +379,13 @@ def estimate(config: Config) -> Cost:
     follow = config.following
     per_pursuer = follow.horizon_steps * follow.iterations * min(p, 10) if follow.method == "mpc" else 10
     plan = config.planning.budget * max(p, 1) if config.planning.method != "none" else 1
-    mcmcda = config.tracking.mcmcda_samples * config.tracking.mcmcda_window
+    mcmcda = 0.0
+    if config.tracking.method != "gnn":
+        from pegsn.tracking.online import window_and_lag  # the derived window (the tracking layer imports this module)
+
+        mcmcda = config.tracking.mcmcda_samples * window_and_lag(config)[0]
     work = {"pursuers.count": steps * p * per_pursuer + scans * p * plan,
-            "tracking.mcmcda_samples": scans * mcmcda if config.tracking.method != "gnn" else 0.0,
+            "tracking.mcmcda_samples": scans * mcmcda,
             "network.false_alarm_rate": scans * 10 * (e + net.false_alarm_rate) * (1 + config.tracking.confirm_hits)}
     return Cost(memory=memory, work=work)
 

@@ -87,3 +87,41 @@ def test_an_unwritable_output_is_one_line_and_leaves_nothing(tmp_path, capsys):
     assert "--out" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "r.csv"]
     assert list((tmp_path / "folder").iterdir()) == []
+
+
+def test_offline_windows_stop_at_the_last_sensing_scan_and_online_goes_on_to_the_last_arrival(monkeypatch):
+    """Offline, each report is handed over at its sensing scan, so a report sensed last but
+    arriving 5 scans late is in the last window, which ends at the last sensing scan."""
+    from pegsn import config
+    from pegsn.tracking import cli_track
+
+    t = np.arange(12.0)
+    arrival = t.copy()
+    arrival[-1] += 5
+    reports = Reports(position=np.column_stack([10 + 0.5 * t, 50 + 0 * t]), t_sensed=t, t_arrival=arrival)
+    seen = {}
+    for mode in ("offline", "online"):
+        calls = []
+        original = cli_track.MCMCDATracker.update
+        monkeypatch.setattr(cli_track.MCMCDATracker, "update",
+                            lambda self, now, batch: calls.append((now, len(batch))) or original(self, now, batch))
+        rows = cli_track.track_reports(config.load(overrides=["tracking.method=mcmcda"]), reports, mode=mode)
+        monkeypatch.undo()
+        seen[mode] = calls
+        assert max(r[0] for r in rows) == 11.0  # the track holds its last report, sensed at 11
+    assert seen["offline"][-1] == (11.0, 1) and len(seen["offline"]) == 12
+    assert seen["online"][-1] == (16.0, 1) and len(seen["online"]) == 17
+
+
+def test_the_file_delay_law_sets_window_and_lag():
+    from pegsn import config
+    from pegsn.tracking.cli_track import file_arrival
+    from pegsn.tracking.online import MCMCDATracker
+
+    t = np.arange(100.0)
+    reports = Reports(position=np.zeros((100, 2)), t_sensed=t, t_arrival=t + (np.arange(100) % 7))  # 0..6 late
+    arrival = file_arrival(reports, 1.0)
+    assert arrival[0] == pytest.approx(15 / 100) and arrival[6] == 1.0
+    tracker = MCMCDATracker.from_config(config.load(overrides=["tracking.method=mcmcda"]), arrival)
+    assert (tracker.lag, tracker.window) == (6 + 3, 13)  # max delay 6 + d_bar; lag + d_bar + 1
+    np.testing.assert_allclose(tracker.arrived()[-7:], arrival[:7][::-1])  # newest scan last

@@ -63,8 +63,27 @@ def _hypotheses(model, pos, scans):
     return out
 
 
-def _oracle_log_posterior(model, pos, scans, n_scans, tracks):
-    """Eq. (9) scan by scan (z, c, d, g, a, f counts) with the 4-D filter of kalman.py."""
+def _oracle_end(model, e, arrived):
+    """P(no arrived report after scan e | a report at e), by enumerating the hidden futures: the
+    track ends at e (p_z), or lives on (1 - p_z a scan), each later scan missed (1 - p_d) or
+    detected but in transit (p_d (1 - a_t)), to a last detection in transit at k (ending
+    there, p_z, unless k is the window's last scan)."""
+    T = len(arrived)
+    total = model.p_z if e < T - 1 else 1.0
+    for k in range(e + 1, T):
+        for states in itertools.product((False, True), repeat=k - e - 1):  # True: in transit
+            w = (1 - model.p_z) ** (k - e) * model.p_d * (1 - arrived[k]) * (model.p_z if k < T - 1 else 1.0)
+            for t, transit in zip(range(e + 1, k), states, strict=True):
+                w *= model.p_d * (1 - arrived[t]) if transit else 1 - model.p_d
+            total += w
+    return total
+
+
+def _oracle_log_posterior(model, pos, scans, n_scans, tracks, arrived=None):
+    """Eq. (9) scan by scan (z, c, d, g, a, f counts) with the 4-D filter of kalman.py; with
+    ``arrived`` (reports in transit), a miss at scan t is ``1 - p_d + p_d (1 - a_t)`` and a
+    track's end is :func:`_oracle_end`."""
+    late = arrived is not None
     total = 0.0
     spans = [(scans[tr[0]], scans[tr[-1]]) for tr in tracks]
     for t in range(n_scans):
@@ -75,9 +94,12 @@ def _oracle_log_posterior(model, pos, scans, n_scans, tracks):
         d = sum(scans[j] == t for tr in tracks for j in tr)
         g = c + a - d
         f = int(np.sum(scans == t)) - d
-        total += (z * math.log(model.p_z) + c * math.log1p(-model.p_z) + d * math.log(model.p_d)
-                  + g * math.log1p(-model.p_d) + a * math.log(model.birth_density)
+        miss = 1 - model.p_d + model.p_d * (1 - arrived[t]) if late else 1 - model.p_d
+        total += ((0 if late else z * math.log(model.p_z)) + c * math.log1p(-model.p_z) + d * math.log(model.p_d)
+                  + g * math.log(miss) + a * math.log(model.birth_density)
                   + f * math.log(model.false_alarm_density))
+    if late:
+        total += sum(math.log(_oracle_end(model, e, arrived)) for _, e in spans)
     for tr in tracks:
         x = np.r_[pos[tr[0]], 0.0, 0.0]
         P = np.diag([model.r_std**2] * 2 + [model.v0_std**2] * 2)
@@ -222,15 +244,18 @@ PAIRS = {
     "switch": (PAIR_MODEL, CROSSING, (SWITCH,)),
     "all": (PAIR_MODEL, SMALL, tuple(range(8))),
 }
+#: the window's last scans still partly in transit (share of their reports arrived)
+INCOMPLETE = {"all-incomplete": (PAIR_MODEL, SMALL, tuple(range(8)), [1.0, 0.6, 0.2]),
+              "split-merge-incomplete": (PAIR_MODEL, SPLIT_MERGE, (SPLIT, MERGE), [1.0, 1.0, 1.0, 0.9, 0.5, 0.1])}
 STEPS = 100  # per chain
 
 
-def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS):
+def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=None):
     """(p-value, cells, chains, smallest expected count) of the chi-square test of the module
     docstring for the chain of ``moves`` started at exact draws of the restricted posterior."""
     T = int(scans.max()) + 1
     hyps = _component(model, pos, scans, start, moves)
-    logp = np.array([_oracle_log_posterior(model, pos, scans, T, h) for h in hyps])
+    logp = np.array([_oracle_log_posterior(model, pos, scans, T, h, arrived) for h in hyps])
     prob = np.exp(logp - logp.max())
     prob /= prob.sum()
     n = int(math.ceil(20 / prob.min()))
@@ -238,7 +263,8 @@ def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS):
     rng = np.random.default_rng(seed)
     counts = np.zeros(len(hyps), dtype=np.int64)
     for k in rng.choice(len(hyps), size=n, p=prob):
-        end = run_chain(model, pos, scans, T, steps, rng, init=_rows(hyps[k], scans, T), moves=moves).final
+        end = run_chain(model, pos, scans, T, steps, rng, init=_rows(hyps[k], scans, T), moves=moves,
+                        arrived=arrived).final
         counts[index[frozenset(tuple(int(j) for j in row[row >= 0]) for row in end)]] += 1  # KeyError: left
     expected = prob * n
     chi2 = ((counts - expected) ** 2 / expected).sum()
@@ -252,6 +278,27 @@ def test_each_move_pair_keeps_the_exact_posterior(pair):
     p_value, cells, n, least = _stationarity(model, pos, scans, start, moves)
     assert cells >= 11 and least >= 20
     assert p_value > 1e-3, (pair, p_value, cells, n)
+
+
+@pytest.mark.parametrize("case", INCOMPLETE)
+def test_the_chain_keeps_the_posterior_with_scans_in_transit(case):
+    """The test above on eq. (9) with the late-report terms (:meth:`MCMCDAModel.late_terms`)."""
+    model, (pos, scans, start), moves, arrived = INCOMPLETE[case]
+    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, arrived=np.array(arrived))
+    assert cells >= 15 and least >= 20
+    assert p_value > 1e-3, (case, p_value, cells, n)
+
+
+def test_late_terms_match_the_enumerated_futures():
+    """log_posterior with reports in transit against the scan-by-scan oracle; all arrived is eq. (9)."""
+    hyps = _hypotheses(MODEL, POS, SCANS)
+    arrived = np.array([1.0, 0.9, 0.5, 0.25])
+    for tracks in hyps:
+        rows = _rows(tracks, SCANS, T)
+        ours = log_posterior(MODEL, POS, SCANS, T, rows, arrived=arrived)
+        assert ours == pytest.approx(_oracle_log_posterior(MODEL, POS, SCANS, T, tracks, arrived), abs=1e-9)
+        assert log_posterior(MODEL, POS, SCANS, T, rows, arrived=np.ones(T)) == pytest.approx(
+            log_posterior(MODEL, POS, SCANS, T, rows), abs=1e-9)
 
 
 #: mutant -> (file under src/pegsn, the line as it is, the line as the mutant has it, the pair

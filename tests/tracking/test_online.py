@@ -130,3 +130,31 @@ def test_the_configured_gate_reaches_the_greedy_seed(scene, monkeypatch, method)
     _, batches, _ = scene(np.random.default_rng(2), STARTS, 4)
     _run(make_tracker(build({"tracking": {"method": method, "gate": 5.5}})), batches)
     assert gates and set(gates) == {5.5}
+
+
+def test_window_and_lag_derived_from_the_network_delay_law_unless_set():
+    from pegsn.tracking.online import network_arrival, window_and_lag
+
+    # default network: 50 m cells, r_t 20 m: 2 hops; P(no delay in 2 hops) = 0.95^2, P(<= 1) = 0.9927
+    np.testing.assert_allclose(network_arrival(CONFIG, 3), [0.95**2, 0.95**2 + 2 * 0.95**2 * 0.05, 1.0], atol=1e-3)
+    assert window_and_lag(CONFIG) == (10, 1 + 3)
+    harsh = build({"tracking": {"method": "mcmcda"}, "network": {"p_de": 0.5}})
+    window, lag = window_and_lag(harsh)
+    assert lag > 4 + 3 and window == lag + 3 + 1
+    assert window_and_lag(build({"tracking": {"method": "mcmcda", "mcmcda_lag": 2, "mcmcda_window": 12}})) == (12, 2)
+
+
+def test_associations_are_frozen_at_the_lag(scene):
+    """Once a report's scan is ``lag`` scans old its association is final: later windows may
+    re-associate it in their chain, the published association does not change."""
+    rng = np.random.default_rng(4)
+    _, batches, _ = scene(rng, STARTS, 30, p_d=0.9, clutter=3.0)
+    tracker = make_tracker(build({"tracking": {"method": "mcmcda", "mcmcda_lag": 2}}))
+    decided = {}
+    for k, batch in enumerate(batches):
+        tracker.update(float(k), batch)
+        for u in tracker.frozen:
+            decided.setdefault(u, tracker.assoc.get(u))
+            assert tracker.assoc.get(u) == decided[u]
+        assert all(tracker.positions[u][0] <= k - 2 for u in tracker.frozen)
+    assert len(tracker.frozen) > 50

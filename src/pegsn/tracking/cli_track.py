@@ -1,21 +1,25 @@
-"""`pegsn track REPORTS.csv [CONFIG.toml] [--set k=v ...] --out TRACKS.csv`: the tracker alone.
+"""`pegsn track REPORTS.csv [CONFIG.toml] [--set k=v ...] [--mode offline|online] --out TRACKS.csv`.
 
-Input columns ``t,x,y`` and optionally ``t_sensed`` (header required; rows in arrival order):
-``t`` is when the report reached the base station, ``t_sensed`` when it was sensed (``t``
-when absent). The tracker is the one ``tracking.method`` names, with the scenario's model
-(``network.p_d``, ``network.false_alarm_rate``, the noise, the region, ``sim.scan_period_s``,
-the tracker's own keys). It is called once per scan up to the last arrival, with the reports
-that arrived by then.
+The tracker alone. Input columns ``t,x,y`` and optionally ``t_sensed`` (header required; rows
+in arrival order): ``t`` is when the report reached the base station, ``t_sensed`` when it was
+sensed (``t`` when absent). The tracker is the one ``tracking.method`` names, with the
+scenario's model (``network.p_d``, the tracking keys of the README's ``track`` section,
+``sim.scan_period_s``, the region). ``--mode offline`` (default) hands every report over at its
+sensing scan and slides the window from the first to the last sensing scan; ``--mode online``
+calls it once per scan up to the last arrival with the reports that arrived by then, as the
+game's base station. MCMCDA's delay law is the file's own (:func:`file_arrival`).
 
 Output: one row per track and scan at the sensing times, ``t,track_id,x,y,vx,vy`` and the
 covariance ``P_xx,P_xy,P_yy,P_vxvx,P_vyvy,P_xvx,P_yvy``: for MCMCDA the final estimate (each
-report's last association, the Kalman filter run along each track from its first to its
-last report); for GNN the confirmed tracks as they were reported scan by scan.
+report's association as it was frozen at ``tracking.mcmcda_lag``, or its last for the newest
+scans; the Kalman filter run along each track from its first to its last report); for GNN the
+confirmed tracks as they were reported scan by scan.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 
@@ -68,29 +72,48 @@ def read_reports(path: Path) -> Reports:
 
 def cmd_track(args) -> int:
     """The ``pegsn track`` command: read, track (with a progress bar), write; 0 on success."""
-    from pegsn.progress import scan_progress, stderr
     from pegsn.config import load
+    from pegsn.progress import scan_progress, stderr
 
     config = load(args.config, args.set)
     reports = read_reports(Path(args.reports))
-    span = float(reports.t_arrival.max()) if len(reports) else 0.0
+    mode = getattr(args, "mode", "offline")
+    times = reports.t_sensed if mode == "offline" else reports.t_arrival
+    span = float(times.max()) if len(reports) else 0.0
     with scan_progress(span, quiet=args.quiet) as on_scan:
-        rows = track_reports(config, reports, on_scan)
+        rows = track_reports(config, reports, on_scan, mode=mode)
     write_tracks(rows, Path(args.out))
     stderr.print(f"{len({int(r[1]) for r in rows})} tracks, {len(rows)} rows written to {args.out}")
     return 0
 
 
-def track_reports(config: Config, reports: Reports, on_scan=None) -> list[list[float]]:
+def file_arrival(reports: Reports, period: float, n: int = 61) -> np.ndarray:
+    """(n,) the file's own delay law: the share of its reports that arrived within ``age`` scans."""
+    if len(reports) == 0:
+        return np.ones(n)
+    delays = np.ceil((reports.t_arrival - reports.t_sensed) / period - 1e-6)
+    return np.mean(delays[None, :] <= np.arange(n)[:, None], axis=1)
+
+
+def track_reports(config: Config, reports: Reports, on_scan=None, mode: str = "offline") -> list[list[float]]:
     """Run the configured tracker over the reports; the output rows of the module docstring.
 
-    ``on_scan(t)``, if given, is called after each scan (progress)."""
-    tracker = make_tracker(config)
+    ``mode`` ``offline``: the whole file is known, so each report is handed to the tracker at
+    its sensing scan and the window slides from the first to the last sensing scan (never past
+    it); ``online``: each report at the scan it arrived by, as the game's base station, up to
+    the last arrival. ``on_scan(t)``, if given, is called after each scan (progress)."""
     period = config.sim.scan_period_s
     if len(reports) == 0:
         return []
+    if mode == "offline":
+        reports = dataclasses.replace(reports, t_arrival=reports.t_sensed)
+    tracker = make_tracker(config)
+    if isinstance(tracker, MCMCDATracker):  # the delay law is the file's own, not the game network's
+        tracker = type(tracker).from_config(config, file_arrival(reports, period))
     first = math.floor(reports.t_arrival.min() / period + 1e-6)
     last = math.ceil(reports.t_arrival.max() / period - 1e-6)  # the scan that takes the last arrival
+    order = np.argsort(reports.t_arrival, kind="stable")
+    reports = reports.select(order)
     rows: list[list[float]] = []
     for scan in range(first, last + 1):
         t = scan * period

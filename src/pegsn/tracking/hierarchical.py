@@ -21,7 +21,7 @@ import numpy as np
 
 from pegsn.config import Config
 from pegsn.network.deployment import grid
-from pegsn.tracking.online import MCMCDATracker, model_from_config, solve_window
+from pegsn.tracking.online import MCMCDATracker, solve_window
 
 
 def area_membership(pos: np.ndarray, centres: np.ndarray, overlap: float) -> tuple[np.ndarray, np.ndarray]:
@@ -75,12 +75,10 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
     _local: list[list[np.ndarray]] = field(default_factory=list)
 
     @classmethod
-    def from_config(cls, config: Config) -> HierarchicalMCMCDATracker:
-        tr = config.tracking
-        return cls(model_from_config(config), window=tr.mcmcda_window, samples=tr.mcmcda_samples,
-                   confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed,
-                   centres=grid(config.network.n_supernodes, config.region.width, config.region.height),
-                   overlap=tr.mcmcda_overlap)
+    def from_config(cls, config: Config, arrival: np.ndarray | None = None) -> HierarchicalMCMCDATracker:
+        return super().from_config(
+            config, arrival, centres=grid(config.network.n_supernodes, config.region.width, config.region.height),
+            overlap=config.tracking.mcmcda_overlap)
 
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Each area's window chain on its own reports, then the fusion at the base station."""
@@ -91,7 +89,8 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
         for a in range(len(self.centres)):
             mask = sees[:, a]
             self._local[a] = solve_window(self.model, uid[mask], scans[mask], pos[mask], self.window,
-                                          self._local[a], self.samples, self._rng, gate=self.gate)
+                                          self._local[a], self.samples, self._rng, gate=self.gate,
+                                          arrived=self.arrived())
             local += [(a, tracks) for tracks in self._local[a]]
         home_of = {int(u): int(h) for u, h in zip(uid, home, strict=True)}
         scan_of = {int(u): int(s) for u, s in zip(uid, scans, strict=True)}

@@ -11,8 +11,16 @@ neighbourhoods), and runs
 ``samples`` steps. Track identities are kept across windows by the reports two consecutive
 MAP hypotheses share (a one-to-one assignment on the number of shared reports).
 
+Delays (issue 12): the chain scores the reports still in transit with the delay law
+(:attr:`MCMCDATracker.arrival`, the probability that a report ``age`` scans old has arrived:
+the network's eq. (1) in the game, the file's own delays in ``pegsn track``), so a track is
+not ended because its newest reports have not arrived (:meth:`MCMCDAModel.late_terms`); a
+report's association is final once its scan is ``lag`` scans old (:attr:`MCMCDATracker.frozen`),
+and ``window`` and ``lag`` are derived from the delay law unless set (:func:`window_and_lag`).
+
 Output per scan: the tracks whose MAP track has at least ``confirm_hits`` reports (in the
-window and before it, under the same identity) and a report in the last ``max_misses`` scans,
+window and before it, under the same identity) and at most ``max_misses`` scans since its
+last report that should have arrived by now (P(arrived) >= 1/2),
 each with the Kalman state and covariance at its last report (``Track.t`` is that report's
 scan time; consumers propagate, errata 4), its identity, and its age in scans since the
 identity was first given.
@@ -40,25 +48,67 @@ from pegsn.tracking.base import Track
 from pegsn.tracking.gnn import gated_assignment
 from pegsn.tracking.mcmcda import MCMCDAModel, filter_track, run_chain
 
+#: the share of reports that arrive within ``tracking.mcmcda_max_delay`` when it is derived
+DELAY_QUANTILE = 0.99
+
+
+def network_arrival(config: Config, n: int) -> np.ndarray:
+    """(n,) the probability that a report sensed ``age`` = 0..n-1 scans ago has arrived (eq. 1).
+
+    Taken for the farthest node of a supernode's cell (the deployment's near-square cells,
+    :func:`pegsn.network.deployment.grid`), about half the cell's diagonal away, ``k =
+    ceil(that / r_t)`` hops: its number of delays is negative binomial(k, 1 - p_de), each
+    ``delay_step_s`` long."""
+    from scipy.stats import nbinom
+
+    net, region = config.network, config.region
+    side = math.sqrt(region.area / net.n_supernodes)
+    hops = max(1, math.ceil(side / math.sqrt(2) / net.r_t))
+    delays = np.floor(np.arange(n) * config.sim.scan_period_s / config.delay_step_s + 1e-9)
+    return np.ones(n) if net.p_de <= 0 else nbinom.cdf(delays, hops, 1.0 - net.p_de)
+
+
+def window_and_lag(config: Config, arrival: np.ndarray | None = None) -> tuple[int, int]:
+    """``tracking.mcmcda_window`` and ``tracking.mcmcda_lag``, derived where unset.
+
+    max_delay (``tracking.mcmcda_max_delay``, else the first age at which ``arrival``, default
+    :func:`network_arrival`, reaches ``DELAY_QUANTILE``); lag = max_delay + d_bar: by then
+    nearly every report of the scan and of the d_bar scans after it (those that can follow it
+    in a track) has arrived; window = max(10, lag + d_bar + 1), so that a report decided at
+    the lag still has d_bar scans before it in view."""
+    tr = config.tracking
+    max_delay = tr.mcmcda_max_delay
+    if max_delay is None:
+        cdf = network_arrival(config, 61) if arrival is None else np.asarray(arrival)
+        reached = np.flatnonzero(cdf >= DELAY_QUANTILE - 1e-12)
+        max_delay = int(reached[0]) if len(reached) else len(cdf)
+    lag = tr.mcmcda_lag if tr.mcmcda_lag is not None else max_delay + tr.mcmcda_d_bar
+    window = tr.mcmcda_window if tr.mcmcda_window is not None else min(60, max(10, lag + tr.mcmcda_d_bar + 1))
+    return window, min(lag, window - 1)
+
+
 def model_from_config(config: Config) -> MCMCDAModel:
     """The posterior and proposal model of a scenario (``tracking.mcmcda_*`` and the network's).
 
-    lambda_f = network.false_alarm_rate / area; lambda_b = tracking.mcmcda_birth_rate / area;
-    v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two reports of one
-    target a scan apart are neighbours despite the measurement noise.
+    lambda_f = tracking.mcmcda_false_alarm_rate (default network.false_alarm_rate) / area;
+    lambda_b = tracking.mcmcda_birth_rate / area; v0 = tracking.mcmcda_v0_std (default
+    evaders.speed_max); v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two
+    reports of one target a scan apart are neighbours despite the measurement noise.
     """
     tr, period = config.tracking, config.sim.scan_period_s
     area = config.region.area
     v_bar = tr.mcmcda_v_bar if tr.mcmcda_v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
+    v0 = tr.mcmcda_v0_std if tr.mcmcda_v0_std is not None else max(config.evaders.speed_max, 0.1)
+    clutter = tr.mcmcda_false_alarm_rate if tr.mcmcda_false_alarm_rate is not None else config.network.false_alarm_rate
     return MCMCDAModel(
         scan_period_s=period,
         q_std=tr.accel_noise_std,
         r_std=config.r_std,
-        v0_std=max(config.evaders.speed_max, 0.1),
+        v0_std=v0,
         p_d=min(max(config.network.p_d, 1e-3), 1 - 1e-3),
         p_z=tr.mcmcda_p_z,
         birth_density=tr.mcmcda_birth_rate / area,
-        false_alarm_density=max(config.network.false_alarm_rate, 1e-3) / area,
+        false_alarm_density=max(clutter, 1e-3) / area,
         v_bar=v_bar,
         d_bar=tr.mcmcda_d_bar,
         gamma=tr.mcmcda_gamma,
@@ -163,10 +213,11 @@ class ReportWindow:
 
 def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, n_scans: int,
                  previous: list[np.ndarray], samples: int, rng: np.random.Generator, *,
-                 gate: float) -> list[np.ndarray]:
+                 gate: float, arrived: np.ndarray | None = None) -> list[np.ndarray]:
     """One window of Algorithm 4: warm start from ``previous`` (tracks as uid arrays), greedy
-    joins within the chi-square ``gate``, ``samples`` chain steps; returns the MAP tracks as uid
-    arrays in scan order."""
+    joins within the chi-square ``gate``, ``samples`` chain steps on the posterior with the
+    reports in transit (``arrived`` (n_scans,), see :meth:`MCMCDAModel.late_terms`); returns
+    the MAP tracks as uid arrays in scan order."""
     index = {int(u): k for k, u in enumerate(uid)}
     fixed = []
     for track in previous:
@@ -176,7 +227,7 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
             row[scans[js]] = js
             fixed.append(row)
     seed = greedy_seed(model, pos, scans, n_scans, np.array(fixed).reshape(-1, n_scans), gate)
-    result = run_chain(model, pos, scans, n_scans, samples, rng, init=seed)
+    result = run_chain(model, pos, scans, n_scans, samples, rng, init=seed, arrived=arrived)
     return [uid[row[row >= 0]] for row in result.tracks]
 
 
@@ -249,6 +300,8 @@ class MCMCDATracker:
 
     model: MCMCDAModel
     window: int = 10
+    lag: int = 9
+    arrival: np.ndarray | None = None  # (window,) P(arrived) by age in scans; None: every report is on time
     samples: int = 1000
     confirm_hits: int = 3
     max_misses: int = 4
@@ -258,6 +311,7 @@ class MCMCDATracker:
     reports: ReportWindow = None
     identities: TrackIdentities = field(default_factory=TrackIdentities)
     assoc: dict[int, int] = field(default_factory=dict)  # report uid -> track id
+    frozen: set[int] = field(default_factory=set)  # uids whose association is final (older than the lag)
     positions: dict[int, tuple[int, np.ndarray]] = field(default_factory=dict)  # uid -> (scan, pos)
     settled: dict[int, SettledTrack] = field(default_factory=dict)  # track id -> its filter before the window
     _in_window: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
@@ -271,10 +325,17 @@ class MCMCDATracker:
             self._rng = np.random.default_rng(np.random.SeedSequence([self.seed, 0x3C3CDA]))
 
     @classmethod
-    def from_config(cls, config: Config) -> MCMCDATracker:
+    def from_config(cls, config: Config, arrival: np.ndarray | None = None, **extra) -> MCMCDATracker:
+        """The tracker of a scenario; ``arrival`` (ages 0..) the delay law, default the network's."""
         tr = config.tracking
-        return cls(model_from_config(config), window=tr.mcmcda_window, samples=tr.mcmcda_samples,
-                   confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed)
+        arrival = network_arrival(config, 61) if arrival is None else np.asarray(arrival, dtype=float)
+        window, lag = window_and_lag(config, arrival)
+        arrival = np.r_[arrival, np.ones(window)][:window]
+        if np.all(arrival >= 1.0):
+            arrival = None
+        return cls(model_from_config(config), window=window, lag=lag, arrival=arrival, samples=tr.mcmcda_samples,
+                   confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed,
+                   **extra)
 
     def update(self, t: float, reports: Reports) -> list[Track]:
         """Take the reports that arrived by ``t``; return the confirmed tracks of the new MAP."""
@@ -303,7 +364,11 @@ class MCMCDATracker:
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """The window's MAP tracks (uid arrays); the hierarchical tracker replaces this step."""
         return solve_window(self.model, uid, scans, pos, self.window, self._tracks, self.samples, self._rng,
-                            gate=self.gate)
+                            gate=self.gate, arrived=self.arrived())
+
+    def arrived(self) -> np.ndarray | None:
+        """(window,) the probability that a report of each window scan has arrived by now."""
+        return None if self.arrival is None else self.arrival[::-1].copy()
 
     def _publish(self, tracks: list[np.ndarray], uid: np.ndarray, scans: np.ndarray,
                  pos: np.ndarray) -> list[Track]:
@@ -313,18 +378,20 @@ class MCMCDATracker:
         # the reports two consecutive MAP hypotheses share): forget its filter
         self.settled = {i: self.settled[i] for i in ids if i in self.settled}
         index = {int(u): k for k, u in enumerate(uid)}
-        for u in uid:  # the window's reports are re-associated: false alarms lose their old id
-            self.assoc.pop(int(u), None)
+        for u in uid:  # the window's undecided reports are re-associated: false alarms lose their old id
+            if int(u) not in self.frozen:
+                self.assoc.pop(int(u), None)
         out = []
         for track_id, track in zip(ids, tracks, strict=True):
             for u in track:
-                self.assoc[int(u)] = track_id
+                if int(u) not in self.frozen:
+                    self.assoc[int(u)] = track_id
             js = np.array([index[int(u)] for u in track])
             js = js[np.argsort(scans[js])]
             last = int(scans[js[-1]])
             before = self.settled.get(track_id)
             hits = len(js) + (before.hits if before is not None else 0)
-            if hits < self.confirm_hits or (self.window - 1) - last > self.max_misses:
+            if hits < self.confirm_hits or self._misses_after(last) > self.max_misses:
                 continue
             if before is None:
                 row = -np.ones(self.window, dtype=np.int64)
@@ -338,7 +405,15 @@ class MCMCDATracker:
             out.append(Track(track_id=track_id, state=x, covariance=P,
                              t=(first + last) * self.model.scan_period_s,
                              age=now - self.identities.born[track_id]))
+        self.frozen.update(int(u) for u, s in zip(uid, scans, strict=True) if first + int(s) <= now - self.lag)
         return sorted(out, key=lambda tr: tr.track_id)
+
+    def _misses_after(self, last: int) -> int:
+        """Scans after window scan ``last`` whose reports should have arrived (P(arrived) >= 1/2)."""
+        arrived = self.arrived()
+        if arrived is None:
+            return (self.window - 1) - last
+        return int(np.sum(arrived[last + 1:] >= 0.5))
 
     def final_tracks(self) -> dict[int, list[int]]:
         """Track id -> the uids of its reports, by their latest association (the final estimate)."""

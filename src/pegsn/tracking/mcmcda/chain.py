@@ -168,6 +168,7 @@ def run_chain(
     init: np.ndarray | None = None,
     record: bool = False,
     moves: tuple[int, ...] = tuple(range(8)),
+    arrived: np.ndarray | None = None,
 ) -> ChainResult:
     """Run the MCMCDA chain on one window and return its MAP hypothesis.
 
@@ -177,11 +178,13 @@ def run_chain(
     record : keep the canonical hypothesis after every step (for tests on small windows);
     moves : the move types used; a step that draws another type stays where it is (the move
     type is still drawn from the full distribution, so a chain of one move pair is the full
-    chain with the other moves rejected, and keeps the posterior invariant on its own).
+    chain with the other moves rejected, and keeps the posterior invariant on its own);
+    arrived : (n_scans,) the probability that a report of each scan has arrived by now (reports
+    still in transit, :meth:`MCMCDAModel.late_terms`); default all.
     """
     pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
     scans = np.ascontiguousarray(scans, dtype=np.int64)
-    m = model.params()
+    m = model.params(None if arrived is None else np.asarray(arrived, dtype=float).reshape(n_scans))
     N = len(scans)
     tr = -np.ones((N // 2 + 2, n_scans), dtype=np.int64)
     ntr = 0

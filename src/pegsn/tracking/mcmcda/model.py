@@ -54,6 +54,8 @@ class Params(NamedTuple):
     d_bar: int
     gamma: float
     zeta: np.ndarray  # (d_bar,) the law of a growing track's gap
+    log_miss_t: np.ndarray  # (T,) log(1 - p_d a_t) per window scan; empty: no report is late
+    log_tail: np.ndarray  # (T,) log of a track's end term after its last report at each scan; empty: as eq. (9)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,8 +88,9 @@ class MCMCDAModel:
     d_bar: int = 3
     gamma: float = 0.1
 
-    def params(self) -> Params:
-        """The named constants the compiled kernels read."""
+    def params(self, arrived: np.ndarray | None = None) -> Params:
+        """The named constants the compiled kernels read; ``arrived`` (T,) see :meth:`late_terms`."""
+        log_miss_t, log_tail = self.late_terms(arrived) if arrived is not None else (np.zeros(0), np.zeros(0))
         return Params(
             dt=self.scan_period_s,
             q2=self.q_std * self.q_std,
@@ -103,7 +106,36 @@ class MCMCDAModel:
             d_bar=int(self.d_bar),
             gamma=float(self.gamma),
             zeta=self.zeta(),
+            log_miss_t=log_miss_t,
+            log_tail=log_tail,
         )
+
+    def late_terms(self, arrived: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (9) with reports still in transit: ``arrived`` (T,) is the probability ``a_t`` that
+        a report sensed at window scan ``t`` has arrived by now (1 for old scans).
+
+        A report of a live target at scan t is now seen with probability ``q_t = p_d a_t``
+        (a false alarm's ``lambda_f a_t`` likewise, so the ratio of eq. 9 is unchanged for the
+        reports there), so a miss inside a track scores ``log(1 - q_t)``. After a track's last
+        arrived report at ``e``, eq. (9)'s ``p_z`` (the track ends there) becomes the
+        probability of what is seen: it ended at e, or it lived on to a last detection at some
+        ``k > e`` that is still in transit, missed or in transit in between,
+
+            tail(e) = p_z + sum_{k=e+1}^{T-1} (1-p_z)^{k-e} prod_{e<t<k} (1 - q_t) p_d (1 - a_k) p_z^[k<T-1],
+
+        and tail(T-1) = 1. With every ``a_t = 1`` both reduce to eq. (9). Returns
+        (log(1 - q_t), log tail(e)), each (T,)."""
+        a = np.clip(np.asarray(arrived, dtype=float), 0.0, 1.0)
+        T = len(a)
+        q = self.p_d * a
+        tail = np.ones(T)
+        for e in range(T - 1):
+            total, run = self.p_z, 1.0
+            for k in range(e + 1, T):
+                total += (1 - self.p_z) ** (k - e) * run * self.p_d * (1 - a[k]) * (self.p_z if k < T - 1 else 1.0)
+                run *= 1 - q[k]
+            tail[e] = total
+        return np.log1p(-q), np.log(tail)
 
     def zeta(self) -> np.ndarray:
         """(d_bar,) the distribution of the gap d = 1..d_bar drawn when a track grows."""
@@ -175,9 +207,15 @@ def track_score(row, T, pos, m):
             _start(j, pos, m, state, P)
             continue
         loglik += _correct(j, pos, m.r2, state, P)
-    score = m.log_birth + (e - s) * m.log_live + n * m.log_pd + (e - s + 1 - n) * m.log_miss - n * m.log_fa + loglik
-    if e < T - 1:
-        score += m.log_pz
+    if len(m.log_tail) == 0:
+        score = m.log_birth + (e - s) * m.log_live + n * m.log_pd + (e - s + 1 - n) * m.log_miss - n * m.log_fa + loglik
+        if e < T - 1:
+            score += m.log_pz
+        return score
+    score = m.log_birth + (e - s) * m.log_live + n * m.log_pd - n * m.log_fa + loglik + m.log_tail[e]
+    for t in range(s + 1, e):
+        if row[t] < 0:
+            score += m.log_miss_t[t]
     return score
 
 
@@ -208,9 +246,10 @@ def _filter_row(row, T, pos, m, out_x, out_P):
 
 
 def log_posterior(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int,
-                  tracks: np.ndarray) -> float:
-    """Log of eq. (9) (up to its constant) of the hypothesis ``tracks`` (K, n_scans)."""
-    m = model.params()
+                  tracks: np.ndarray, arrived: np.ndarray | None = None) -> float:
+    """Log of eq. (9) (up to its constant) of the hypothesis ``tracks`` (K, n_scans); ``arrived``
+    see :meth:`MCMCDAModel.late_terms`."""
+    m = model.params(arrived)
     pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
     total = len(scans) * m.log_fa
     for row in np.asarray(tracks, dtype=np.int64).reshape(-1, n_scans):

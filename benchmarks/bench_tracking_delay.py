@@ -1,0 +1,135 @@
+"""MCMCDA under late reports against Stone Soup's GNN and JPDA handed the same reports on time.
+
+Scene (issue 12): 8 targets of model (22) (q = 0.05) in two crossing groups in [0, 100]^2, 40
+scans of 1 s, p_d = 0.85, 6 false alarms per scan, r = 1.25 m; each report is delayed by a
+negative-binomial number of scans (2 successes, mean ``delay`` = 0, 1, 2, 4). pegsn's MCMCDA
+(``pegsn track``'s :func:`~pegsn.tracking.cli_track.track_reports`, default keys but the
+scene's p_d and clutter) runs ``offline`` (the final estimate of the whole file) and
+``online`` (the tracks the base station published at each scan, from the reports that had
+arrived by then, with the scene's delay law as its known delay model). Stone Soup cannot take reports out of order: it is handed every report at
+its sensing scan, on time (the tuned trackers of ``bench_tracking.py``). GOSPA (c = 10, p =
+1, alpha = 2) per scan from scan 5 on, with its decomposition (localisation, missed, false),
+averaged over the scans and then over paired seeds (same targets and reports for every
+tracker); ``paired`` gives mean and 95% interval of pegsn minus each opponent.
+
+Run: ``nice python benchmarks/bench_tracking_delay.py [SEEDS] [DELAYS...]`` (default 20 seeds,
+delays 0 1 2 4); prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_tracking import run_stonesoup  # noqa: E402
+
+from pegsn.config import build  # noqa: E402
+from pegsn.network.base import Reports  # noqa: E402
+from pegsn.tracking import MCMCDATracker, kalman  # noqa: E402
+from pegsn.tracking.cli_track import track_reports  # noqa: E402
+from pegsn.tracking.metrics import gospa  # noqa: E402
+
+SCANS, SIZE, P_D, CLUTTER, TARGETS = 40, 100.0, 0.85, 6.0, 8
+TERMS = ("distance", "localisation", "missed", "false")
+
+
+def scene(rng: np.random.Generator, mean_delay: float):
+    """truth (SCANS, m, 4) and every report (sensing and arrival times)."""
+    half = TARGETS // 2
+    lane = np.linspace(30, 70, half)
+    start = np.vstack([np.column_stack([np.full(half, 20.0), lane, np.full(half, 0.5), np.zeros(half)]),
+                       np.column_stack([lane, np.full(half, 20.0), np.zeros(half), np.full(half, 0.5)])])
+    x, truth, pos, sensed = start, [], [], []
+    for k in range(SCANS):
+        truth.append(x)
+        seen = x[rng.random(len(x)) < P_D, :2]
+        ys = np.vstack([seen + rng.normal(0, 1.25, seen.shape), rng.uniform(0, SIZE, (rng.poisson(CLUTTER), 2))])
+        pos.append(ys)
+        sensed.append(np.full(len(ys), float(k)))
+        x = kalman.sample_step(x, 1.0, 0.05, rng)
+    pos, sensed = np.vstack(pos), np.concatenate(sensed)
+    delay = rng.negative_binomial(2, 2 / (2 + mean_delay), len(sensed)) if mean_delay > 0 else np.zeros(len(sensed))
+    arrival = sensed + delay
+    order = np.argsort(arrival, kind="stable")
+    return np.array(truth), Reports(position=pos[order], t_sensed=sensed[order], t_arrival=arrival[order])
+
+
+def config():
+    return build({"network": {"p_d": P_D, "false_alarm_rate": CLUTTER}, "tracking": {"method": "mcmcda"},
+                  "region": {"width": SIZE, "height": SIZE}})
+
+
+def pegsn_offline(reports: Reports) -> list[np.ndarray]:
+    rows = np.array(track_reports(config(), reports, mode="offline")).reshape(-1, 13)
+    return [rows[np.isclose(rows[:, 0], k), 2:4] for k in range(SCANS)]
+
+
+def arrival(mean_delay: float) -> np.ndarray:
+    """The scene's delay law, known to the online tracker: P(arrived within ``age`` scans)."""
+    from scipy.stats import nbinom
+
+    return np.ones(61) if mean_delay == 0 else nbinom.cdf(np.arange(61), 2, 2 / (2 + mean_delay))
+
+
+def pegsn_online(reports: Reports, mean_delay: float) -> list[np.ndarray]:
+    tracker, out = MCMCDATracker.from_config(config(), arrival(mean_delay)), []
+    for k in range(SCANS):
+        batch = reports.select((reports.t_arrival > k - 1 + 1e-9) & (reports.t_arrival <= k + 1e-9))
+        out.append(np.array([tr.state[:2] + (k - tr.t) * tr.state[2:] for tr in tracker.update(float(k), batch)])
+                   .reshape(-1, 2))
+    return out
+
+
+def stonesoup(kind: str, reports: Reports) -> list[np.ndarray]:
+    batches = [reports.select(reports.t_sensed == k) for k in range(SCANS)]
+    est, _ = run_stonesoup(kind, batches, P_D, CLUTTER / SIZE**2)
+    return est
+
+
+TRACKERS = {"mcmcda_offline": lambda r, d: pegsn_offline(r), "mcmcda_online": pegsn_online,
+            "stonesoup_gnn": lambda r, d: stonesoup("gnn", r), "stonesoup_jpda": lambda r, d: stonesoup("jpda", r)}
+
+
+def score(truth, estimates) -> dict[str, float]:
+    per_scan = [gospa(truth[k][:, :2], estimates[k], c=10.0, p=1.0) for k in range(5, SCANS)]
+    return {term: float(np.mean([g[term] for g in per_scan])) for term in TERMS}
+
+
+def interval(values) -> dict[str, float]:
+    values = np.asarray(values)
+    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else float("nan")
+    return {"mean": float(values.mean()), "lo": float(values.mean() - half), "hi": float(values.mean() + half)}
+
+
+def main() -> None:
+    seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    delays = [float(d) for d in sys.argv[2:]] or [0.0, 1.0, 2.0, 4.0]
+    report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39"}
+    for delay in delays:
+        rows = {name: [] for name in TRACKERS}
+        seconds = {name: 0.0 for name in TRACKERS}
+        for seed in range(seeds):
+            truth, reports = scene(np.random.default_rng([seed, 12]), delay)
+            for name, run in TRACKERS.items():
+                started = time.perf_counter()
+                rows[name].append(score(truth, run(reports, delay)))
+                seconds[name] += time.perf_counter() - started
+        point = {name: {**{t: interval([r[t] for r in values]) for t in TERMS}, "s_per_run": seconds[name] / seeds}
+                 for name, values in rows.items()}
+        for ours in ("mcmcda_offline", "mcmcda_online"):
+            for other in ("stonesoup_gnn", "stonesoup_jpda"):
+                point[f"paired_{ours}_minus_{other}"] = interval(
+                    [a["distance"] - b["distance"] for a, b in zip(rows[ours], rows[other], strict=True)])
+        report[f"delay_{delay:g}"] = point
+        print(json.dumps({f"delay_{delay:g}": {n: round(point[n]["distance"]["mean"], 2) for n in TRACKERS}}),
+              file=sys.stderr, flush=True)
+    print(json.dumps(report))
+
+
+if __name__ == "__main__":
+    main()
