@@ -15,8 +15,9 @@ import platform
 import numpy as np
 from bench_time_to_capture import median_time  # the same timing helper (this script's folder is on sys.path)
 
-from pegsn.config import ControlConfig
-from pegsn.control import CONTROLLERS, make_controller
+from pegsn import registry
+from pegsn.config import ControlConfig, RobustControl
+from pegsn.control import make_controller
 
 U_MAX, DT, N = 0.5, 0.1, 1000
 
@@ -25,8 +26,8 @@ def main() -> None:
     rng = np.random.default_rng(2005)
     e, v = rng.uniform(-50, 50, (N, 2)), rng.uniform(-1, 1, (N, 2))
     baseline = median_time(lambda: np.clip(-e - v, -U_MAX, U_MAX), repeats=51)
-    controllers = {name: make_controller(ControlConfig(method=name), DT) for name in CONTROLLERS}
-    controllers["robust (vertices)"] = make_controller(ControlConfig(method="robust", max_over="vertices"), DT)
+    controllers = {name: make_controller(ControlConfig(method=name), DT) for name in registry.entries("control")}
+    controllers["robust (vertices)"] = make_controller(RobustControl(max_over="vertices"), DT)
     rows = {}
     for name, law in controllers.items():
         seconds = median_time(lambda law=law: law(e, v, U_MAX), repeats=51)

@@ -101,8 +101,10 @@ def test_integers_are_taken_for_floats_and_obstacle_arrays_for_triples():
 
 
 def _numeric_fields():
-    for section, info in config.Config.model_fields.items():
-        for name, field in info.annotation.model_fields.items():
+    """Every numeric key of every section, the keys of each method's own model included."""
+    for section in config.Config.model_fields:
+        fields = {name: field for model in config.section_models(section) for name, field in model.model_fields.items()}
+        for name, field in fields.items():
             if {int, float} & {field.annotation, *typing.get_args(field.annotation)}:
                 yield f"{section}.{name}", field
 

@@ -5,4 +5,8 @@ transport), ``dynamics`` (pursuers and evaders), ``tracking``, ``control``,
 ``assignment``, ``planning``, ``following``, tied together by ``sim``.
 """
 
+from pegsn.registry import register
+
 __version__ = "0.1.0"
+
+__all__ = ["register"]

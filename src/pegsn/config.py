@@ -31,13 +31,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, SerializeAsAny, ValidationError, ValidationInfo, field_validator,
+                      model_validator)
 
 from pegsn.errors import PegsnError
 
@@ -67,6 +69,9 @@ class _Section(BaseModel):
 
 class SimConfig(_Section):
     seed: int = Field(0, ge=0, le=SEED_MAX)
+    plugins: list[str] = Field(default_factory=list, max_length=100, description=(
+        "modules imported before the game is built, which register algorithms (pegsn.register); "
+        "a sweep's workers import them too"))
     duration_s: float = Field(200.0, gt=0, le=DURATION_MAX_S)
     dt_s: float = Field(0.1, ge=STEP_MIN_S, le=STEP_MAX_S, description="control and physics step T_d")
     scan_period_s: float = Field(1.0, ge=STEP_MIN_S, le=STEP_MAX_S, description="sensing / tracking period delta")
@@ -126,7 +131,7 @@ class EvaderConfig(_Section):
     fleeing from the nearest pursuer seen within ``sight_range``, ``reaction_delay_s`` late."""
 
     count: int = Field(5, ge=0, le=AGENTS_MAX)
-    model: Literal["linear", "straight", "smart"] = "linear"
+    model: str = Field("linear", description="a registered evader motion: linear, straight, smart or a plug-in's")
     speed_min: float = Field(0.2, ge=0, le=SPEED_MAX)
     speed_max: float = Field(0.6, ge=0, le=SPEED_MAX)
     accel_noise_std: float = Field(0.05, ge=0, le=ACCEL_MAX, description="the truth's sqrt(Q) in eq. (22)")
@@ -175,7 +180,9 @@ class PursuerConfig(_Section):
 
 
 class TrackingConfig(_Section):
-    method: Literal["gnn", "mcmcda", "mcmcda-hierarchical"] = "mcmcda"
+    """The keys every tracker takes; a method's own keys are in its model (:class:`MCMCDATracking`)."""
+
+    method: str = Field("mcmcda", description="a registered tracker: gnn, mcmcda, mcmcda-hierarchical or a plug-in's")
     accel_noise_std: float = Field(0.15, gt=0, le=ACCEL_MAX, description="the tracker's sqrt(Q), eq. (22)")
     measurement_noise_std: float | None = Field(None, gt=0, le=LENGTH_MAX_M, description="sqrt(R); default r_s / 4")
     gate: float = Field(13.8, gt=0, le=GAIN_MAX, description="chi-square gate on the innovation (2 dof)")
@@ -183,18 +190,31 @@ class TrackingConfig(_Section):
     max_misses: int = Field(4, ge=1, le=SCANS_MAX, description="scans without report before deletion")
     gospa_c: float = Field(10.0, gt=0, le=LENGTH_MAX_M)
     gospa_p: float = Field(2.0, ge=1, le=10)
-    mcmcda_window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
-    mcmcda_samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
-    mcmcda_d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
-    mcmcda_v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
-    mcmcda_gamma: float = Field(0.1, gt=0, lt=1, description="stop probability of a growing track")
-    mcmcda_p_z: float = Field(0.01, gt=0, lt=1, description="per-scan probability that a track ends")
-    mcmcda_birth_rate: float = Field(0.05, gt=0, le=RATE_MAX, description="new targets per scan over the region")
-    mcmcda_overlap: float = Field(10.0, ge=0, le=LENGTH_MAX_M, description="hierarchical: margin each area also sees [m]")
+
+
+class MCMCDATracking(TrackingConfig):
+    """``tracking.method = "mcmcda"``: the online multi-scan MCMCDA of :mod:`pegsn.tracking.online`."""
+
+    method: str = "mcmcda"
+    window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
+    samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
+    d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
+    v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
+    gamma: float = Field(0.1, gt=0, lt=1, description="stop probability of a growing track")
+    p_z: float = Field(0.01, gt=0, lt=1, description="per-scan probability that a track ends")
+    birth_rate: float = Field(0.05, gt=0, le=RATE_MAX, description="new targets per scan over the region")
+
+
+class HierarchicalMCMCDATracking(MCMCDATracking):
+    """``tracking.method = "mcmcda-hierarchical"``: one MCMCDA per supernode area (:mod:`pegsn.tracking.hierarchical`)."""
+
+    method: str = "mcmcda-hierarchical"
+    overlap: float = Field(10.0, ge=0, le=LENGTH_MAX_M, description="margin each area also sees [m]")
 
 
 class AssignmentConfig(_Section):
-    method: Literal["bottleneck", "bottleneck-min-sum", "lexicographic", "greedy", "energy"] = "bottleneck-min-sum"
+    method: str = Field("bottleneck-min-sum", description=(
+        "a registered assigner: bottleneck, bottleneck-min-sum, lexicographic, greedy, energy or a plug-in's"))
     hysteresis_s: float | None = Field(
         None, ge=0, le=DURATION_MAX_S, description="keep the assignment unless a new one ends this much sooner; None: re-solve each scan")
     shortage: Literal["subset", "nearest"] = Field(
@@ -205,7 +225,7 @@ class AssignmentConfig(_Section):
 
 
 class PlanningConfig(_Section):
-    method: Literal["none", "sequential", "simultaneous"] = "sequential"
+    method: str = Field("sequential", description="a registered planner: none, sequential, simultaneous or a plug-in's")
     step_s: float = Field(0.5, ge=STEP_MIN_S, le=STEP_MAX_S, description="h [s]: the planned trajectories' sample and decision step")
     horizon_s: float = Field(30.0, gt=0, le=HORIZON_MAX_S, description="length of the planned trajectories [s] (replanned every scan)")
     lookahead_steps: int = Field(8, ge=1, le=SCANS_MAX, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
@@ -216,7 +236,7 @@ class PlanningConfig(_Section):
 
 
 class FollowingConfig(_Section):
-    method: Literal["none", "mpc"] = "mpc"
+    method: str = Field("mpc", description="a registered follower: none, mpc or a plug-in's")
     step_s: float = Field(0.2, ge=STEP_MIN_S, le=STEP_MAX_S, description="h [s]: the MPC's step, inputs held over it, eq. (21)")
     horizon_steps: int = Field(20, ge=1, le=SCANS_MAX, description="T of eq. (21), in steps of step_s")
     q_track: float = Field(10.0, gt=0, le=GAIN_MAX, description="Q = q I: tracking weight of eq. (21)")
@@ -247,7 +267,15 @@ class FollowingConfig(_Section):
 
 
 class ControlConfig(_Section):
-    method: Literal["bang-bang", "discrete", "robust"] = "robust"
+    """The capture controller; a method's own keys are in its model (:class:`RobustControl`)."""
+
+    method: str = Field("robust", description="a registered controller: bang-bang, discrete, robust or a plug-in's")
+
+
+class RobustControl(ControlConfig):
+    """``control.method = "robust"``: the min-max feedback (19) of :mod:`pegsn.control.robust`."""
+
+    method: str = "robust"
     w_bound: float = Field(0.05, ge=0, le=ACCEL_MAX, description="W [m/s^2]: disturbance bound of the robust law (19)")
     z_bound: float = Field(0.5, ge=0, le=LENGTH_MAX_M, description="Z [m]: position-noise bound of (19)")
     n_bound: float = Field(0.1, ge=0, le=SPEED_MAX, description="N [m/s]: velocity-noise bound of (19)")
@@ -266,19 +294,112 @@ class OrbitConfig(_Section):
     altitude_km: float | None = Field(None, gt=0, le=1e6, description="circular orbit (Clohessy-Wiltshire); None: plane")
 
 
+#: The sections that name a layer's algorithm (``pegsn.registry.LAYERS``), by section name.
+SECTIONS: dict[str, type[_Section]] = {"tracking": TrackingConfig, "assignment": AssignmentConfig,
+                                       "planning": PlanningConfig, "following": FollowingConfig,
+                                       "control": ControlConfig, "evaders": EvaderConfig}
+
+#: Keys of earlier versions, still accepted and mapped (with a one-line note): section -> old -> new.
+RENAMED: dict[str, dict[str, str]] = {
+    "tracking": {f"mcmcda_{key}": key for key in
+                 ("window", "samples", "d_bar", "v_bar", "gamma", "p_z", "birth_rate", "overlap")},
+}
+
+log = logging.getLogger("pegsn.config")
+_noted: set[str] = set()
+
+
+def note(text: str) -> None:
+    """A one-line note on stderr, once per text and process (an old key mapped, a key ignored)."""
+    if text not in _noted:
+        _noted.add(text)
+        log.warning(text)
+
+
+def section(name: str, value: Any) -> _Section:
+    """Validate the section ``name`` of a layer into the model of the method it names.
+
+    The method (``method``, for ``evaders`` ``model``) must be registered (:mod:`pegsn.registry`);
+    its own configuration model, if it has one, takes the section, else the section's common keys
+    do. Old keys (:data:`RENAMED`) are mapped, and the keys of the layer's other registered methods
+    ignored, each with a one-line note; anything else unknown is refused.
+    """
+    from pegsn import registry
+
+    base = SECTIONS[name]
+    if isinstance(value, base):
+        data = value.model_dump()
+    elif isinstance(value, dict):
+        data = dict(value)
+    else:
+        raise ValueError(f"{name}: must be a table of keys")
+    key = registry.LAYERS[name][1]
+    method = data.setdefault(key, base.model_fields[key].default)
+    if not isinstance(method, str):
+        raise ValueError(f"{name}.{key}: must be a string, the name of a registered method, got {method!r}")
+    try:
+        known = registry.entries(name)
+        model = registry.entry(name, method).config or base
+    except PegsnError as error:
+        raise ValueError(str(error)) from None
+    if type(value) is model:
+        return value
+    for old, new in RENAMED.get(name, {}).items():
+        if old in data:
+            if new in data:
+                raise ValueError(f"{name}.{old}: the old name of {name}.{new}; give one of them")
+            data[new] = data.pop(old)
+            note(f"note: {name}.{old} is now {name}.{new} (the old key is mapped)")
+    others = {field for entry in known.values() if entry.config for field in entry.config.model_fields}
+    for extra in sorted(set(data) - set(model.model_fields)):
+        if extra in others:
+            data.pop(extra)
+            note(f"note: {name}.{extra} is not a key of {key} {method!r}; ignored")
+    try:
+        return model.model_validate(data)
+    except ValidationError as error:
+        message = _one_line(error)
+        raise ValueError(message if message.startswith(f"{name}.") else f"{name}.{message}") from None
+
+
+def section_models(name: str) -> list[type[_Section]]:
+    """The models section ``name`` may take, for introspection (``pegsn config``): its own, and for a
+    layer's section each registered method's configuration model besides (in registration order)."""
+    if name not in SECTIONS:
+        return [Config.model_fields[name].annotation]
+    from pegsn import registry
+
+    models = [SECTIONS[name]] + [entry.config for entry in registry.entries(name).values() if entry.config]
+    return list(dict.fromkeys(models))
+
+
 class Config(_Section):
     sim: SimConfig = SimConfig()
     region: RegionConfig = RegionConfig()
     network: NetworkConfig = NetworkConfig()
-    evaders: EvaderConfig = EvaderConfig()
+    evaders: SerializeAsAny[EvaderConfig] = EvaderConfig()
     pursuers: PursuerConfig = PursuerConfig()
-    tracking: TrackingConfig = TrackingConfig()
-    assignment: AssignmentConfig = AssignmentConfig()
-    planning: PlanningConfig = PlanningConfig()
-    following: FollowingConfig = FollowingConfig()
-    control: ControlConfig = ControlConfig()
+    tracking: SerializeAsAny[TrackingConfig] = MCMCDATracking()
+    assignment: SerializeAsAny[AssignmentConfig] = AssignmentConfig()
+    planning: SerializeAsAny[PlanningConfig] = PlanningConfig()
+    following: SerializeAsAny[FollowingConfig] = FollowingConfig()
+    control: SerializeAsAny[ControlConfig] = RobustControl()
     orbit: OrbitConfig = OrbitConfig()
     link: LinkConfig = LinkConfig()
+
+    @field_validator(*SECTIONS, mode="wrap")
+    @classmethod
+    def _method_model(cls, value: Any, handler: Any, info: ValidationInfo) -> _Section:
+        """Each layer's section becomes the model of its method, after ``sim.plugins`` registered theirs."""
+        from pegsn import registry
+
+        sim = info.data.get("sim")
+        if sim is not None and sim.plugins:
+            try:
+                registry.load_plugins(sim.plugins)
+            except PegsnError as error:
+                raise ValueError(str(error)) from None
+        return section(info.field_name, value)
 
     @model_validator(mode="after")
     def _fits(self) -> Config:
@@ -373,9 +494,10 @@ def estimate(config: Config) -> Cost:
     follow = config.following
     per_pursuer = follow.horizon_steps * follow.iterations * min(p, 10) if follow.method == "mpc" else 10
     plan = config.planning.budget * max(p, 1) if config.planning.method != "none" else 1
-    mcmcda = config.tracking.mcmcda_samples * config.tracking.mcmcda_window
+    tracking = config.tracking
+    mcmcda = tracking.samples * tracking.window if isinstance(tracking, MCMCDATracking) else 0.0
     work = {"pursuers.count": steps * p * per_pursuer + scans * p * plan,
-            "tracking.mcmcda_samples": scans * mcmcda if config.tracking.method != "gnn" else 0.0,
+            "tracking.samples": scans * mcmcda,
             "network.false_alarm_rate": scans * 10 * (e + net.false_alarm_rate) * (1 + config.tracking.confirm_hits)}
     return Cost(memory=memory, work=work)
 

@@ -6,15 +6,17 @@ import numpy as np
 import pytest
 from assignment_oracles import check_format
 
-from pegsn.assignment import ASSIGNERS, COST_MATRICES, CRITERIA, bottleneck_value
-from pegsn.config import AssignmentConfig
+from pegsn import registry
+from pegsn.assignment import COST_MATRICES, criterion, bottleneck_value
 from pegsn.errors import PegsnError
 
+ASSIGNERS = {name: entry.obj for name, entry in registry.entries("assignment").items()}
 
-def test_every_configurable_method_is_registered_with_a_matrix():
-    methods = set(AssignmentConfig.model_fields["method"].annotation.__args__)
-    assert methods == set(ASSIGNERS)
-    assert {CRITERIA[name] for name in ASSIGNERS} <= set(COST_MATRICES)
+
+def test_every_built_in_method_is_registered_with_a_matrix():
+    assert {"greedy", "bottleneck", "bottleneck-min-sum", "lexicographic", "energy"} <= set(ASSIGNERS)
+    assert {criterion(assigner) for assigner in ASSIGNERS.values()} == set(COST_MATRICES)
+    assert criterion(ASSIGNERS["energy"]) == "energy" and criterion(ASSIGNERS["greedy"]) == "time"
 
 
 @pytest.mark.parametrize("name", sorted(ASSIGNERS))

@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 
 from pegsn.config import ControlConfig
-from pegsn.control import CONTROLLERS, make_controller, time_to_capture
+from pegsn import registry
+from pegsn.control import make_controller, time_to_capture
+
+CONTROLLERS = registry.entries("control")
 
 DT = 0.1
 

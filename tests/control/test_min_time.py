@@ -7,9 +7,9 @@ import pytest
 from scipy.optimize import linprog
 
 from pegsn.control import (
-    CONTROLLERS,
     axis_time,
     bang_bang,
+    make_controller,
     capture_error,
     switching_function,
     time_to_capture,
@@ -235,7 +235,7 @@ def test_bang_bang_signs_and_shape():
     np.testing.assert_array_equal(u, np.tile([-1.0, -3.0], (4, 1)))
     s = switching_function(np.ones(3), np.array([-2.0, 0.0, 1.0]), 1.5)
     np.testing.assert_array_equal(s, [3.0 - 4.0, 3.0, 4.0])
-    assert CONTROLLERS["bang-bang"](ControlConfig(), 0.1) is bang_bang
+    assert make_controller(ControlConfig(method="bang-bang"), 0.1) is bang_bang
 
 
 def test_capture_error_broadcasts_pursuers_against_evaders():

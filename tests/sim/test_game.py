@@ -65,15 +65,16 @@ def test_no_evaders_no_captures():
 def test_results_are_bit_identical_to_the_recorded_games():
     """Every summary, capture list and history array of the recorded games (``game_fixture.py``: the
     default game on 20 seeds, greedy assignment, smart evaders, a lossy delayed link) is reproduced
-    exactly. A change of any number of any game fails this (tried: ``captures_at``'s radius 2.0 -> 2.01)."""
+    exactly (the summary's keys added since, the names of the methods played, aside). A change of any number of any game fails this (tried: ``captures_at``'s radius 2.0 -> 2.01)."""
     from game_fixture import CASES, FIXTURE, fingerprint
 
     recorded = json.loads(FIXTURE.read_text())
     assert set(recorded) == set(CASES)
     for name, (overrides, seeds) in CASES.items():
         for seed in seeds:
-            assert fingerprint(run(config.load(overrides=overrides, seed=seed))) == recorded[name][str(seed)], \
-                f"{name}, seed {seed}"
+            got, want = fingerprint(run(config.load(overrides=overrides, seed=seed))), recorded[name][str(seed)]
+            got["summary"] = {key: got["summary"][key] for key in want["summary"]}  # keys added since: not results
+            assert got == want, f"{name}, seed {seed}"
 
 
 def _without_wall_time(result):

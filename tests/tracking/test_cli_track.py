@@ -64,9 +64,9 @@ def test_bad_rows_are_named_and_nothing_is_written(tmp_path, capsys, rows, heade
 
 def test_a_bad_configuration_value_is_one_line_exit_2(tmp_path, capsys):
     _write(tmp_path / "r.csv", [(0, 1, 2, 0)])
-    assert main(["track", str(tmp_path / "r.csv"), "--set", "tracking.mcmcda_gamma=2", "--out",
+    assert main(["track", str(tmp_path / "r.csv"), "--set", "tracking.gamma=2", "--out",
                  str(tmp_path / "o.csv")]) == 2
-    assert "tracking.mcmcda_gamma" in capsys.readouterr().err
+    assert "tracking.gamma" in capsys.readouterr().err
 
 
 def test_reports_arriving_after_the_last_whole_scan_are_used(tmp_path):

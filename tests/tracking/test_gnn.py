@@ -6,7 +6,8 @@ import pytest
 from pegsn.config import build
 from pegsn.errors import PegsnError
 from pegsn.network.base import Reports
-from pegsn.tracking import TRACKERS, GNNTracker, make_tracker
+from pegsn import registry
+from pegsn.tracking import GNNTracker, make_tracker
 from pegsn.tracking import kalman
 from pegsn.tracking.gnn import GNNParameters
 from pegsn.tracking.metrics import gospa
@@ -174,16 +175,14 @@ def test_no_reports_no_tracks_and_clutter_alone_confirms_little():
 def test_registry_and_from_config():
     config = build(overrides=["tracking.method=gnn", "network.r_s=8", "tracking.max_misses=6", "evaders.speed_max=1.5"])
     tracker = make_tracker(config)
-    assert isinstance(tracker, GNNTracker) and TRACKERS["gnn"] is GNNTracker
+    assert isinstance(tracker, GNNTracker) and registry.entry("tracking", "gnn").obj == GNNTracker.from_config
     assert tracker.params.r_std == 2.0 and tracker.params.max_misses == 6 and tracker.params.max_speed == 3.0
     assert tracker.params.scan_period_s == config.sim.scan_period_s
 
 
 def test_unknown_method_is_one_clear_error(monkeypatch):
-    config = build()
-    monkeypatch.setattr("pegsn.tracking.TRACKERS", {})
-    with pytest.raises(PegsnError, match="tracking.method"):
-        make_tracker(config)
+    with pytest.raises(PegsnError, match="tracking.method: must be one of gnn, mcmcda, mcmcda-hierarchical, got 'kalman'"):
+        build(overrides=["tracking.method=kalman"])
 
 
 def test_a_target_whose_reports_all_arrive_late_is_tracked():

@@ -5,7 +5,8 @@ import pytest
 
 from pegsn.config import build
 from pegsn.network.base import Reports
-from pegsn.tracking import TRACKERS, MCMCDATracker, make_tracker
+from pegsn import registry
+from pegsn.tracking import MCMCDATracker, make_tracker
 from pegsn.tracking.mcmcda import log_posterior, run_chain
 from pegsn.tracking.metrics import gospa
 from pegsn.tracking.online import ReportWindow, TrackIdentities, greedy_seed, model_from_config
@@ -19,7 +20,7 @@ def _run(tracker, batches):
 
 
 def test_registered_and_built_from_the_configuration():
-    assert {"mcmcda", "mcmcda-hierarchical", "gnn"} <= set(TRACKERS)
+    assert {"mcmcda", "mcmcda-hierarchical", "gnn"} <= set(registry.entries("tracking"))
     tracker = make_tracker(CONFIG)
     assert isinstance(tracker, MCMCDATracker)
     model = model_from_config(CONFIG)
@@ -107,7 +108,7 @@ def test_the_published_state_is_filtered_over_the_whole_track_not_only_the_windo
     the first report), not a filter restarted at the window's first scan."""
     truth, batches, _ = scene(np.random.default_rng(3), [[30, 40, 0.3, -0.2]], 30, p_d=1.0, clutter=0.0)
     short = _run(make_tracker(CONFIG), batches)[-1]
-    whole = _run(make_tracker(build({"tracking": {"method": "mcmcda", "mcmcda_window": 30}})), batches)[-1]
+    whole = _run(make_tracker(build({"tracking": {"method": "mcmcda", "window": 30}})), batches)[-1]
     assert len(short) == len(whole) == 1
     np.testing.assert_allclose(short[0].state, whole[0].state, atol=1e-8)
     np.testing.assert_allclose(short[0].covariance, whole[0].covariance, atol=1e-8)

@@ -1,9 +1,9 @@
 """Pursuer-to-evader assignment on a time-to-capture matrix (paper section V.B, eq. 20).
 
 Every assigner maps a (P, E) cost matrix to ``(rows, cols)`` exactly like
-``scipy.optimize.linear_sum_assignment`` (:mod:`pegsn.assignment.base`). ``ASSIGNERS`` maps the
-configuration's ``assignment.method`` names to them; ``CRITERIA`` names the matrix each one
-reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
+``scipy.optimize.linear_sum_assignment`` (:mod:`pegsn.assignment.base`). They are registered by
+the configuration's ``assignment.method`` names in :mod:`pegsn.registry`; :func:`criterion` names
+the matrix each one reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
 
 * ``greedy``: the paper's heuristic; repeatedly take the smallest remaining entry.
 * ``bottleneck``: the exact linear bottleneck assignment (20), the fast threshold solver's own.
@@ -22,32 +22,34 @@ from pegsn.assignment.bottleneck import TIE_BREAKS, bottleneck, solve_bottleneck
 from pegsn.assignment.energy import capture_energy_matrix, min_energy
 from pegsn.assignment.greedy import greedy
 from pegsn.control import time_to_capture_matrix
+from pegsn.registry import register
 
-ASSIGNERS: dict[str, Assigner] = {
-    "greedy": greedy,
-    "bottleneck": bottleneck,
-    "bottleneck-min-sum": partial(bottleneck, tie_break="min-sum"),
-    "lexicographic": partial(bottleneck, tie_break="lexicographic"),
-    "energy": min_energy,
-}
+register("assignment", "greedy", greedy)
+register("assignment", "bottleneck", bottleneck)
+register("assignment", "bottleneck-min-sum", partial(bottleneck, tie_break="min-sum"))
+register("assignment", "lexicographic", partial(bottleneck, tie_break="lexicographic"))
+register("assignment", "energy", min_energy)
 
 CostMatrix = Callable[[np.ndarray, np.ndarray, np.ndarray, float, float], np.ndarray]
 COST_MATRICES: dict[str, CostMatrix] = {"time": time_to_capture_matrix, "energy": capture_energy_matrix}
 """``(pursuers (P, 4), evaders (E, 4), t_evaders (E,), t_now, u_max) -> (P, E)``."""
 
-CRITERIA: dict[str, str] = {name: "energy" if name == "energy" else "time" for name in ASSIGNERS}
-"""The cost matrix (a ``COST_MATRICES`` key) each assigner is fed."""
+
+
+def criterion(assigner: Assigner) -> str:
+    """The cost matrix (a ``COST_MATRICES`` key) ``assigner`` is fed: its ``cost_matrix`` attribute
+    (``min_energy``'s is ``"energy"``), else the time-to-capture matrix."""
+    return getattr(assigner, "cost_matrix", "time")
 
 __all__ = [
-    "ASSIGNERS",
     "COST_MATRICES",
-    "CRITERIA",
     "TIE_BREAKS",
     "Assigner",
     "Assignment",
     "bottleneck",
     "bottleneck_value",
     "capture_energy_matrix",
+    "criterion",
     "greedy",
     "min_energy",
     "solve_bottleneck",

@@ -36,3 +36,6 @@ def min_energy(cost: ArrayLike) -> Assignment:
     """Least total cost: ``cost`` (P, E) an energy matrix (:func:`capture_energy_matrix`).
     Returns ``(rows, cols)``; where no complete assignment avoids ``inf``, the fewest-inf one."""
     return min_sum(cost_matrix(cost))
+
+
+min_energy.cost_matrix = "energy"  # the matrix the base station feeds it (pegsn.assignment.criterion)

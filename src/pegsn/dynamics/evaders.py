@@ -1,5 +1,9 @@
 """Evader motion: the paper's linear model (22), straight lines (Fig. 5), births and deaths.
 
+``evaders.model`` names a registered motion (:mod:`pegsn.registry`, layer ``evaders``): a factory
+``Config -> Motion``, the white noise of eq. (22) and, for smart evaders, an evasion policy
+(:class:`EvasionPolicy`; the built-in one flees the nearest pursuer seen, :class:`Evasion`).
+
 An evader's white-noise acceleration w_t ~ N(0, q^2 I) is drawn once per scan and held
 over the scan's physics steps, so that sampled at the scan instants the motion is
 exactly eq. (22) with sampling interval delta = the scan period; between scans it is
@@ -10,12 +14,27 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from pegsn.config import Config
 from pegsn.dynamics import orbital
 from pegsn.dynamics.double_integrator import step
+from pegsn.registry import entry, register
+
+
+class EvasionPolicy(Protocol):
+    """What smart evaders do about the pursuers: they act on what they saw ``reaction_delay_s`` ago,
+    and their speed is capped at ``max_speed`` [m/s]."""
+
+    reaction_delay_s: float
+    max_speed: float
+
+    def acceleration(self, evaders: np.ndarray, pursuers: np.ndarray) -> np.ndarray:
+        """(n, 2) acceleration [m/s^2] added to eq. (22)'s noise, for evaders (n, 2) [m] that see the
+        pursuers (P, 2) [m] where they were ``reaction_delay_s`` ago."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -26,6 +45,18 @@ class Evasion:
     reaction_delay_s: float
     flee_accel: float
     max_speed: float
+
+    def acceleration(self, evaders: np.ndarray, pursuers: np.ndarray) -> np.ndarray:
+        return flee_acceleration(evaders, pursuers, self.sight_range, self.flee_accel)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Motion:
+    """How a game's evaders move: the std of eq. (22)'s white acceleration [m/s^2], and the
+    evasion policy of smart evaders (None: they ignore the pursuers)."""
+
+    accel_noise_std: float
+    evasion: EvasionPolicy | None = None
 
 
 def flee_acceleration(evaders: np.ndarray, pursuers: np.ndarray, sight_range: float, accel: float) -> np.ndarray:
@@ -65,7 +96,7 @@ class EvaderPopulation:
         accel_noise_std: float,
         width: float,
         height: float,
-        evasion: Evasion | None = None,
+        evasion: EvasionPolicy | None = None,
         orbit_n: float = 0.0,
     ) -> None:
         self.state = np.array(state, dtype=float).reshape(-1, 4)
@@ -92,19 +123,15 @@ class EvaderPopulation:
         velocity = speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         t_birth = rng.uniform(0.0, ev.appear_within_s, size=n)
         lifetime = rng.exponential(ev.mean_lifetime_s, size=n) if ev.mean_lifetime_s else np.full(n, np.inf)
-        noise = 0.0 if ev.model == "straight" else ev.accel_noise_std
-        evasion = None
-        if ev.model == "smart":
-            evasion = Evasion(sight_range=ev.sight_range, reaction_delay_s=ev.reaction_delay_s,
-                              flee_accel=ev.flee_accel, max_speed=ev.max_speed)
+        motion: Motion = entry("evaders", ev.model).obj(config)
         return cls(
             np.hstack([position, velocity]),
             t_birth,
             t_birth + lifetime,
-            accel_noise_std=noise,
+            accel_noise_std=motion.accel_noise_std,
             width=region.width,
             height=region.height,
-            evasion=evasion,
+            evasion=motion.evasion,
             orbit_n=orbital.mean_motion(config.orbit.altitude_km),
         )
 
@@ -135,8 +162,7 @@ class EvaderPopulation:
             self._seen.append(np.array(pursuers, dtype=float))
             while len(self._seen) > 1 + round(self.evasion.reaction_delay_s / dt):
                 self._seen.popleft()
-            acceleration = acceleration + flee_acceleration(
-                self.state[alive, :2], self._seen[0], self.evasion.sight_range, self.evasion.flee_accel)
+            acceleration = acceleration + self.evasion.acceleration(self.state[alive, :2], self._seen[0])
         self.state[alive] = (orbital.step(self.state[alive], acceleration, dt, self.orbit_n) if self.orbit_n
                              else step(self.state[alive], acceleration, dt))
         if self.evasion is not None:
@@ -147,3 +173,15 @@ class EvaderPopulation:
 
     def capture(self, index: int, t: float) -> None:
         self.captured_at[index] = t
+
+
+def _smart(config: Config) -> Motion:
+    ev = config.evaders
+    return Motion(accel_noise_std=ev.accel_noise_std, evasion=Evasion(
+        sight_range=ev.sight_range, reaction_delay_s=ev.reaction_delay_s, flee_accel=ev.flee_accel,
+        max_speed=ev.max_speed))
+
+
+register("evaders", "linear", lambda config: Motion(accel_noise_std=config.evaders.accel_noise_std))
+register("evaders", "straight", lambda config: Motion(accel_noise_std=0.0))
+register("evaders", "smart", _smart)

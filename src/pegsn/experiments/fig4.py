@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pegsn.config import ControlConfig, PursuerConfig
+from pegsn.config import ControlConfig, PursuerConfig, RobustControl
 from pegsn.control import make_controller
 from pegsn.dynamics import orbital
 from pegsn.dynamics.double_integrator import step as di_step
@@ -80,7 +80,8 @@ def simulate(controller: str, k: float | tuple[float, float, float], draws: Draw
     """
     q, z, n = (f * b for f, b in zip(np.broadcast_to(k, 3), BASE_NOISE))
     sc = scenario
-    control = ControlConfig(method=controller, w_bound=3 * q, z_bound=z, n_bound=n, levels=sc.levels)
+    control = (RobustControl(w_bound=3 * q, z_bound=z, n_bound=n, levels=sc.levels) if controller == "robust"
+               else ControlConfig(method=controller))
     law = make_controller(control, sc.dt_s)
     n_orbit = orbital.mean_motion(altitude_km)
     spec = PursuerConfig(u_max=sc.u_max)

@@ -1,22 +1,20 @@
-"""Following layer (section VII): on-board path followers, chosen by ``following.method``."""
+"""Following layer (section VII): on-board path followers. Followers are registered by name
+(``following.method``) in :mod:`pegsn.registry`, each as a factory ``Config -> Follower``."""
 
 from __future__ import annotations
 
-from pegsn.errors import PegsnError
 from pegsn.following.base import Follower
 from pegsn.following.mpc import MPCFollower
 from pegsn.following.none import NoFollower
+from pegsn.registry import entry, register
 
-#: name (``following.method``) -> class with ``from_config(config)``
-FOLLOWERS: dict[str, type] = {"none": NoFollower, "mpc": MPCFollower}
+register("following", "none", NoFollower.from_config)
+register("following", "mpc", MPCFollower.from_config)
 
 
 def make_follower(config) -> Follower:
     """The follower that ``config.following.method`` names, built from the scenario."""
-    method = config.following.method
-    if method not in FOLLOWERS:
-        raise PegsnError(f"following.method: must be one of {', '.join(sorted(FOLLOWERS))}, got {method!r}")
-    return FOLLOWERS[method].from_config(config)
+    return entry("following", config.following.method).obj(config)
 
 
-__all__ = ["FOLLOWERS", "Follower", "MPCFollower", "NoFollower", "make_follower"]
+__all__ = ["Follower", "MPCFollower", "NoFollower", "make_follower"]

@@ -1,24 +1,22 @@
-"""Planning layer (section VI): references for the pursuers, chosen by ``planning.method``."""
+"""Planning layer (section VI): references for the pursuers. Planners are registered by name
+(``planning.method``) in :mod:`pegsn.registry`, each as a factory ``Config -> Planner``."""
 
 from __future__ import annotations
 
-from pegsn.errors import PegsnError
 from pegsn.planning.base import Planner, References
 from pegsn.planning.none import NoPlanner
 from pegsn.planning.sequential import SequentialPlanner
 from pegsn.planning.simultaneous import SimultaneousPlanner
+from pegsn.registry import entry, register
 
-#: name (``planning.method``) -> class with ``from_config(config)``
-PLANNERS: dict[str, type] = {"none": NoPlanner, "sequential": SequentialPlanner, "simultaneous": SimultaneousPlanner}
+register("planning", "none", NoPlanner.from_config)
+register("planning", "sequential", SequentialPlanner.from_config)
+register("planning", "simultaneous", SimultaneousPlanner.from_config)
 
 
 def make_planner(config) -> Planner:
     """The planner that ``config.planning.method`` names, built from the scenario."""
-    method = config.planning.method
-    if method not in PLANNERS:
-        raise PegsnError(f"planning.method: must be one of {', '.join(sorted(PLANNERS))}, got {method!r}")
-    return PLANNERS[method].from_config(config)
+    return entry("planning", config.planning.method).obj(config)
 
 
-__all__ = ["PLANNERS", "Planner", "References", "NoPlanner", "SequentialPlanner", "SimultaneousPlanner",
-           "make_planner"]
+__all__ = ["Planner", "References", "NoPlanner", "SequentialPlanner", "SimultaneousPlanner", "make_planner"]

@@ -23,7 +23,7 @@ from typing import Any, Protocol
 import numpy as np
 from scipy.spatial.distance import pdist
 
-from pegsn.assignment import ASSIGNERS, CRITERIA
+from pegsn.assignment import criterion
 from pegsn.config import Config
 from pegsn.dynamics.rigid_body import make_pursuers
 from pegsn.dynamics.evaders import EvaderPopulation
@@ -32,6 +32,7 @@ from pegsn.network import SensorNetwork
 from pegsn.network.base import Reports
 from pegsn.planning import make_planner
 from pegsn.planning.base import References
+from pegsn.registry import entry, load_plugins
 from pegsn.sim.base_station import BaseStation
 from pegsn.sim.link import CommandLink, ReportChannel
 from pegsn.sim.result import GameResult, History
@@ -202,6 +203,12 @@ class Truth:
 LAYERS = ("tracking", "assignment", "planning", "following")
 
 
+def name_of(part: Any) -> str:
+    """The name a part given as an instance is recorded under: its function's or its class's."""
+    target = getattr(part, "func", part)  # a functools.partial records its function
+    return getattr(target, "__name__", type(part).__name__)
+
+
 class Game:
     """One game of ``config``, stepped by its caller.
 
@@ -229,19 +236,21 @@ class Game:
         if seed is not None:
             self.config = self.config.model_copy(update={"sim": self.config.sim.model_copy(update={"seed": seed})})
         config = self.config
+        load_plugins(config.sim.plugins)  # a sweep's worker gets the configuration, not the registrations
         self._started = time.perf_counter()
+        self.methods = {"evaders": config.evaders.model, "control": config.control.method}
         self.rngs = component_rngs(config.sim.seed)
         self.network = SensorNetwork.from_config(config, self.rngs["deployment"])
         self.evaders = EvaderPopulation.sample(config, self.rngs["evaders"])
         self.pursuers = make_pursuers(config, pursuer_starts(config, self.rngs["pursuers"]), self.rngs["pursuers"])
-        method = config.assignment.method
+        assigner = self._part("assignment", lambda c: entry("assignment", c.assignment.method).obj)
         self.station = BaseStation(
             tracker=self._part("tracking", make_tracker),
-            assigner=self._part("assignment", lambda c: ASSIGNERS[c.assignment.method]),
+            assigner=assigner,
             planner=self._part("planning", make_planner),
             u_max=config.pursuers.u_max,
             retire_s=(config.tracking.max_misses + 1) * config.sim.scan_period_s,
-            criterion="time" if "assignment" in self.layers else CRITERIA[method],
+            criterion=criterion(assigner),
             hysteresis_s=config.assignment.hysteresis_s,
             shortage=config.assignment.shortage,
             surplus=config.assignment.surplus,
@@ -260,8 +269,14 @@ class Game:
         return self.observe()
 
     def _part(self, layer: str, build: Callable[[Config], Any]) -> Any:
+        """The layer's part: a fresh copy of the instance given, else the one the configuration names;
+        ``methods`` records the name used (the configured method, or the instance's name)."""
         given = self.layers.get(layer)
-        return build(self.config) if given is None else copy.deepcopy(given)
+        if given is None:
+            self.methods[layer] = getattr(self.config, layer).method
+            return build(self.config)
+        self.methods[layer] = name_of(given)
+        return copy.deepcopy(given)
 
     @property
     def t(self) -> float:
@@ -359,6 +374,7 @@ class Game:
             nodes=self.network.nodes,
             supernodes=self.network.supernode_index,
             history=self.recorder.history(len(self.evaders), len(self.pursuers.state)),
+            methods={layer: self.methods[layer] for layer in (*LAYERS, "control", "evaders")},
         )
 
 

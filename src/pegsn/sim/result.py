@@ -94,6 +94,7 @@ class GameResult:
     supernodes: np.ndarray  # (k,) node indices
     history: History = field(repr=False)
     reassignments: int = 0  # pursuers switched off a still-tracked evader (pegsn.assignment.dynamic)
+    methods: dict[str, str] = field(default_factory=dict)  # layer -> the name of the algorithm played
 
     @property
     def capture_times(self) -> list[float]:
@@ -128,4 +129,5 @@ class GameResult:
             "reassignments": self.reassignments,
             "duration_s": self.duration_s,
             "wall_time_s": self.wall_time_s,
+            **{f"{layer}_method": name for layer, name in self.methods.items()},
         }

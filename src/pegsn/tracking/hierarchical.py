@@ -2,7 +2,7 @@
 
 The region is split among the supernodes: area ``a`` is the Voronoi cell of the centre of
 cell ``a`` of :func:`pegsn.network.deployment.grid` (the cell whose nearest node the deployment
-makes supernode ``a``), widened by ``tracking.mcmcda_overlap`` metres: a report whose distance
+makes supernode ``a``), widened by ``tracking.overlap`` metres: a report whose distance
 to centre ``a`` exceeds its distance to its nearest centre by at most the overlap is seen by
 area ``a`` too. Each supernode runs the online window chain of :mod:`pegsn.tracking.online`
 on its area's reports alone (warm-started from its own previous MAP). The base station fuses the local tracks: two
@@ -77,10 +77,10 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
     @classmethod
     def from_config(cls, config: Config) -> HierarchicalMCMCDATracker:
         tr = config.tracking
-        return cls(model_from_config(config), window=tr.mcmcda_window, samples=tr.mcmcda_samples,
+        return cls(model_from_config(config), window=tr.window, samples=tr.samples,
                    confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed,
                    centres=grid(config.network.n_supernodes, config.region.width, config.region.height),
-                   overlap=tr.mcmcda_overlap)
+                   overlap=tr.overlap)
 
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Each area's window chain on its own reports, then the fusion at the base station."""

@@ -41,27 +41,27 @@ from pegsn.tracking.gnn import gated_assignment
 from pegsn.tracking.mcmcda import MCMCDAModel, filter_track, run_chain
 
 def model_from_config(config: Config) -> MCMCDAModel:
-    """The posterior and proposal model of a scenario (``tracking.mcmcda_*`` and the network's).
+    """The posterior and proposal model of a scenario (the :class:`~pegsn.config.MCMCDATracking` keys and the network's).
 
-    lambda_f = network.false_alarm_rate / area; lambda_b = tracking.mcmcda_birth_rate / area;
+    lambda_f = network.false_alarm_rate / area; lambda_b = tracking.birth_rate / area;
     v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two reports of one
     target a scan apart are neighbours despite the measurement noise.
     """
     tr, period = config.tracking, config.sim.scan_period_s
     area = config.region.area
-    v_bar = tr.mcmcda_v_bar if tr.mcmcda_v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
+    v_bar = tr.v_bar if tr.v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
     return MCMCDAModel(
         scan_period_s=period,
         q_std=tr.accel_noise_std,
         r_std=config.r_std,
         v0_std=max(config.evaders.speed_max, 0.1),
         p_d=min(max(config.network.p_d, 1e-3), 1 - 1e-3),
-        p_z=tr.mcmcda_p_z,
-        birth_density=tr.mcmcda_birth_rate / area,
+        p_z=tr.p_z,
+        birth_density=tr.birth_rate / area,
         false_alarm_density=max(config.network.false_alarm_rate, 1e-3) / area,
         v_bar=v_bar,
-        d_bar=tr.mcmcda_d_bar,
-        gamma=tr.mcmcda_gamma,
+        d_bar=tr.d_bar,
+        gamma=tr.gamma,
     )
 
 
@@ -273,7 +273,7 @@ class MCMCDATracker:
     @classmethod
     def from_config(cls, config: Config) -> MCMCDATracker:
         tr = config.tracking
-        return cls(model_from_config(config), window=tr.mcmcda_window, samples=tr.mcmcda_samples,
+        return cls(model_from_config(config), window=tr.window, samples=tr.samples,
                    confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed)
 
     def update(self, t: float, reports: Reports) -> list[Track]:

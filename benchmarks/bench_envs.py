@@ -1,0 +1,76 @@
+"""Environment steps per second at 5 v 5: pegsn's PettingZoo env beside MPE2's ``simple_tag_v4``.
+
+In one run, each stepping uniformly random actions (seeded) for ``STEPS`` steps, resetting when
+an episode ends:
+
+* ``mpe2_simple_tag_v4``: 5 adversaries, 5 good agents, 2 obstacles, every agent acting;
+* ``pegsn_light``: ``pegsn.envs.parallel_env`` with the light layers (GNN tracking, no planning,
+  no follower), the 5 pursuers acting;
+* ``pegsn_full_5_agents``: the default stack (MCMCDA, sequential planning), the 5 pursuers acting
+  (their accelerations replace the MPC followers');
+* ``pegsn_full_1_agent``: ``pegsn.envs.gym_env``, the default stack with one pursuer acting and four
+  flying the MPC follower (MCMCDA, planning and MPC all run).
+
+One pegsn step is one control step (0.1 s; a scan of the network and the base station every 10),
+like one MPE step. Prints one JSON object with steps/s and each rate's ratio to MPE2's.
+
+    .venv/bin/python benchmarks/bench_envs.py [STEPS]
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+
+import numpy as np
+
+STEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
+FIVE = dict(evaders__count=5, pursuers__count=5)
+LIGHT = dict(FIVE, tracking__method="gnn", planning__method="none", following__method="none")
+
+
+def rate_parallel(env, steps: int) -> float:
+    """Steps per second of a PettingZoo ParallelEnv under random actions."""
+    for agent in env.possible_agents:
+        env.action_space(agent).seed(0)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        if not env.agents:
+            env.reset()
+        env.step({agent: env.action_space(agent).sample() for agent in env.agents})
+    return steps / (time.perf_counter() - start)
+
+
+def rate_gym(env, steps: int) -> float:
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        *_, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    from mpe2 import simple_tag_v4
+
+    from pegsn.envs import gym_env, parallel_env
+
+    rates = {
+        "mpe2_simple_tag_v4": rate_parallel(simple_tag_v4.parallel_env(
+            num_good=5, num_adversaries=5, num_obstacles=2, max_cycles=STEPS + 1, continuous_actions=True), STEPS),
+        "pegsn_light": rate_parallel(parallel_env(**LIGHT), STEPS),
+        "pegsn_full_5_agents": rate_parallel(parallel_env(**FIVE), STEPS),
+        "pegsn_full_1_agent": rate_gym(gym_env(**FIVE), STEPS),
+    }
+    base = rates["mpe2_simple_tag_v4"]
+    print(json.dumps({"benchmark": "envs", "steps": STEPS, "machine": platform.machine(),
+                      "steps_per_s": rates, "ratio_to_mpe2": {k: v / base for k, v in rates.items()}}, indent=2))
+
+
+if __name__ == "__main__":
+    main()

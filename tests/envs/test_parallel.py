@@ -1,0 +1,47 @@
+"""The PettingZoo face: the API and seed tests of PettingZoo, the observation's contents, the rewards."""
+
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+from pegsn.envs import parallel_env
+from pegsn.envs.parallel import REWARD_WEIGHTS
+from pegsn.errors import PegsnError
+
+LIGHT = dict(evaders__count=2, pursuers__count=3, sim__duration_s=12.0, tracking__method="gnn",
+             planning__method="none", following__method="none")
+
+
+def test_passes_pettingzoo_parallel_api_test():
+    parallel_api_test(parallel_env(**LIGHT), num_cycles=200)
+
+
+def test_passes_pettingzoo_parallel_seed_test():
+    parallel_seed_test(lambda: parallel_env(**LIGHT), num_cycles=60)
+
+
+def test_observations_are_the_base_stations_view_and_rewards_are_documented():
+    env = parallel_env(**LIGHT)
+    observations, _ = env.reset(seed=3)
+    first = observations["pursuer_0"]
+    assert first.shape == env.observation_space("pursuer_0").shape == (5 + 7 * 4,)
+    assert first[4] == 1.0 and not first[5:].any()  # full energy, no track before any report
+    for _ in range(40):  # four scans: tracks appear in the slots, masked
+        observations, rewards, *_ = env.step({agent: np.zeros(2) for agent in env.agents})
+    slots = observations["pursuer_0"][5:].reshape(4, 7)
+    view = env.game.observe()
+    assert slots[:, 6].sum() == min(len(view.tracks), 4) >= 1
+    assert rewards["pursuer_0"] == pytest.approx(-REWARD_WEIGHTS["time"] * 0.1)  # no thrust: no energy spent
+    env.step({"pursuer_0": np.array([0.5, 0.5]), "pursuer_1": np.zeros(2), "pursuer_2": np.zeros(2)})
+    assert env.game.pursuers.energy_used[0] > 0 and env.game.pursuers.energy_used[1] == 0.0
+    env.step({"pursuer_0": np.zeros(2)})  # pursuers without an action fly their follower
+    assert env.game.pursuers.energy_used[1] > 0.0
+
+
+def test_unknown_choices_are_one_line_errors():
+    with pytest.raises(PegsnError, match="agents: only 'pursuers'"):
+        parallel_env(agents="evaders")
+    with pytest.raises(PegsnError, match="reward_weights: unknown term 'speed'"):
+        parallel_env(reward_weights={"speed": 1.0})
+    with pytest.raises(PegsnError, match="evaders.count"):
+        parallel_env(evaders__count=-1)
