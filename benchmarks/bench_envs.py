@@ -1,7 +1,7 @@
 """Environment steps per second at 5 v 5: pegsn's PettingZoo env beside MPE2's ``simple_tag_v4``.
 
-In one run, each stepping uniformly random actions (seeded) for ``STEPS`` steps, resetting when
-an episode ends:
+In one run, each stepping uniformly random actions (seeded) for ``STEPS`` steps in ten interleaved
+rounds (so that the machine's load falls on all alike), resetting when an episode ends:
 
 * ``mpe2_simple_tag_v4``: 5 adversaries, 5 good agents, 2 obstacles, every agent acting;
 * ``pegsn_light``: ``pegsn.envs.parallel_env`` with the light layers (GNN tracking, no planning,
@@ -27,32 +27,36 @@ import time
 import numpy as np
 
 STEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
+ROUNDS = 10
 FIVE = dict(evaders__count=5, pursuers__count=5)
 LIGHT = dict(FIVE, tracking__method="gnn", planning__method="none", following__method="none")
 
 
-def rate_parallel(env, steps: int) -> float:
-    """Steps per second of a PettingZoo ParallelEnv under random actions."""
-    for agent in env.possible_agents:
-        env.action_space(agent).seed(0)
-    env.reset(seed=0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        if not env.agents:
-            env.reset()
-        env.step({agent: env.action_space(agent).sample() for agent in env.agents})
-    return steps / (time.perf_counter() - start)
+class Stepper:
+    """Steps an environment under seeded uniform random actions, resetting when an episode ends."""
 
+    def __init__(self, env) -> None:
+        self.env, self.parallel = env, hasattr(env, "possible_agents")
+        spaces = [env.action_space(a) for a in env.possible_agents] if self.parallel else [env.action_space]
+        for space in spaces:
+            space.seed(0)
+        env.reset(seed=0)
+        self.seconds, self.steps = 0.0, 0
 
-def rate_gym(env, steps: int) -> float:
-    env.action_space.seed(0)
-    env.reset(seed=0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        *_, terminated, truncated, _ = env.step(env.action_space.sample())
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start)
+    def run(self, steps: int, timed: bool = True) -> None:
+        env, start = self.env, time.perf_counter()
+        for _ in range(steps):
+            if self.parallel:
+                if not env.agents:
+                    env.reset()
+                env.step({agent: env.action_space(agent).sample() for agent in env.agents})
+            else:
+                *_, terminated, truncated, _ = env.step(env.action_space.sample())
+                if terminated or truncated:
+                    env.reset()
+        if timed:
+            self.seconds += time.perf_counter() - start
+            self.steps += steps
 
 
 def main() -> None:
@@ -60,13 +64,19 @@ def main() -> None:
 
     from pegsn.envs import gym_env, parallel_env
 
-    rates = {
-        "mpe2_simple_tag_v4": rate_parallel(simple_tag_v4.parallel_env(
-            num_good=5, num_adversaries=5, num_obstacles=2, max_cycles=STEPS + 1, continuous_actions=True), STEPS),
-        "pegsn_light": rate_parallel(parallel_env(**LIGHT), STEPS),
-        "pegsn_full_5_agents": rate_parallel(parallel_env(**FIVE), STEPS),
-        "pegsn_full_1_agent": rate_gym(gym_env(**FIVE), STEPS),
+    steppers = {
+        "mpe2_simple_tag_v4": Stepper(simple_tag_v4.parallel_env(
+            num_good=5, num_adversaries=5, num_obstacles=2, max_cycles=2000, continuous_actions=True)),
+        "pegsn_light": Stepper(parallel_env(**LIGHT)),
+        "pegsn_full_5_agents": Stepper(parallel_env(**FIVE)),
+        "pegsn_full_1_agent": Stepper(gym_env(**FIVE)),
     }
+    for stepper in steppers.values():
+        stepper.run(20, timed=False)  # warm-up: first calls, caches
+    for _ in range(ROUNDS):  # interleaved, so that the machine's load falls on all alike
+        for stepper in steppers.values():
+            stepper.run(STEPS // ROUNDS)
+    rates = {name: stepper.steps / stepper.seconds for name, stepper in steppers.items()}
     base = rates["mpe2_simple_tag_v4"]
     print(json.dumps({"benchmark": "envs", "steps": STEPS, "machine": platform.machine(),
                       "steps_per_s": rates, "ratio_to_mpe2": {k: v / base for k, v in rates.items()}}, indent=2))

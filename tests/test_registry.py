@@ -91,10 +91,13 @@ def test_old_keys_are_mapped_and_other_methods_keys_ignored_with_a_note(caplog):
         assert type(cfg.tracking) is config.HierarchicalMCMCDATracking
         assert (cfg.tracking.window, cfg.tracking.overlap) == (7, 3.0)
         gnn = config.load(overrides=["tracking.method=gnn", "tracking.window=5"])
+        dumped = config.Config().model_dump()
+        config.build({**dumped, "tracking": {**dumped["tracking"], "method": "gnn"}})  # defaults: no note
     assert type(gnn.tracking) is config.TrackingConfig
     messages = [record.getMessage() for record in caplog.records]
     assert "note: tracking.mcmcda_window is now tracking.window (the old key is mapped)" in messages
     assert "note: tracking.window is not a key of method 'gnn'; ignored" in messages
+    assert not any("tracking.samples" in message for message in messages)
     with pytest.raises(PegsnError, match="tracking.mcmcda_window: the old name of tracking.window"):
         config.load(overrides=["tracking.mcmcda_window=7", "tracking.window=8"])
     with pytest.raises(PegsnError, match="^control.w_bound: Input should be greater than or equal to 0"):

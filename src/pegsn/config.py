@@ -321,8 +321,9 @@ def section(name: str, value: Any) -> _Section:
 
     The method (``method``, for ``evaders`` ``model``) must be registered (:mod:`pegsn.registry`);
     its own configuration model, if it has one, takes the section, else the section's common keys
-    do. Old keys (:data:`RENAMED`) are mapped, and the keys of the layer's other registered methods
-    ignored, each with a one-line note; anything else unknown is refused.
+    do. Old keys (:data:`RENAMED`) are mapped with a one-line note; the keys of the layer's other
+    registered methods are ignored, with a note unless they hold their defaults (a configuration
+    dumped and given another method); anything else unknown is refused.
     """
     from pegsn import registry
 
@@ -350,11 +351,12 @@ def section(name: str, value: Any) -> _Section:
                 raise ValueError(f"{name}.{old}: the old name of {name}.{new}; give one of them")
             data[new] = data.pop(old)
             note(f"note: {name}.{old} is now {name}.{new} (the old key is mapped)")
-    others = {field for entry in known.values() if entry.config for field in entry.config.model_fields}
+    others = {field: info.default for entry in known.values() if entry.config
+              for field, info in entry.config.model_fields.items()}
     for extra in sorted(set(data) - set(model.model_fields)):
-        if extra in others:
-            data.pop(extra)
-            note(f"note: {name}.{extra} is not a key of {key} {method!r}; ignored")
+        if extra in others:  # a key of another method: dropped, with a note unless it is that method's default
+            if data.pop(extra) != others[extra]:
+                note(f"note: {name}.{extra} is not a key of {key} {method!r}; ignored")
     try:
         return model.model_validate(data)
     except ValidationError as error:

@@ -62,19 +62,26 @@ def test_no_evaders_no_captures():
     assert len(run(config.load(overrides=["evaders.count=0"])).history.t) == 1  # the first scan is kept
 
 
-def test_results_are_bit_identical_to_the_recorded_games():
+def _recorded_games():
+    from game_fixture import CASES
+
+    return [(name, seed) for name, (_, seeds) in CASES.items() for seed in seeds]
+
+
+@pytest.mark.parametrize("name, seed", _recorded_games())
+def test_results_are_bit_identical_to_the_recorded_games(name, seed):
     """Every summary, capture list and history array of the recorded games (``game_fixture.py``: the
     default game on 20 seeds, greedy assignment, smart evaders, a lossy delayed link) is reproduced
-    exactly (the summary's keys added since, the names of the methods played, aside). A change of any number of any game fails this (tried: ``captures_at``'s radius 2.0 -> 2.01)."""
+    exactly (the summary's keys added since, the names of the methods played, aside). A change of any
+    number of any game fails this (tried: the capture speed 0.5 -> 0.51 m/s fails 2 of default-0,
+    default-2, greedy-0 and greedy-1; the radius 2.0 -> 2.01 m changes none of the four, whose captures
+    the speed decides)."""
     from game_fixture import CASES, FIXTURE, fingerprint
 
-    recorded = json.loads(FIXTURE.read_text())
-    assert set(recorded) == set(CASES)
-    for name, (overrides, seeds) in CASES.items():
-        for seed in seeds:
-            got, want = fingerprint(run(config.load(overrides=overrides, seed=seed))), recorded[name][str(seed)]
-            got["summary"] = {key: got["summary"][key] for key in want["summary"]}  # keys added since: not results
-            assert got == want, f"{name}, seed {seed}"
+    want = json.loads(FIXTURE.read_text())[name][str(seed)]
+    got = fingerprint(run(config.load(overrides=CASES[name][0], seed=seed)))
+    got["summary"] = {key: got["summary"][key] for key in want["summary"]}  # keys added since: not results
+    assert got == want
 
 
 def _without_wall_time(result):
