@@ -9,7 +9,7 @@ default reward weights. It is then played on ``--seeds`` evaluation seeds (disjo
 ones) beside ``sim.run`` with greedy and with bottleneck assignment, both with the sequential planner
 and the MPC follower below them, all with the same tracker (GNN) and the same seeds, so that the
 comparison is paired. Prints one JSON object: per policy the capture-all rate and the median time to
-capture all, and the paired differences of the learned policy's time against each baseline.
+capture all, the mean number captured, and the paired differences of the learned policy's time against each baseline.
 
     .venv/bin/python examples/learn_pursuit.py [--seeds 50] [--iterations 6] [--population 10]
 
@@ -47,15 +47,15 @@ def policy(observations: dict[str, np.ndarray], gains: np.ndarray, width: float,
     return actions
 
 
-def episode(env, gains: np.ndarray, seed: int) -> tuple[float, float | None]:
-    """(return summed over the agents, time to capture all or None) of one game."""
+def episode(env, gains: np.ndarray, seed: int):
+    """(return summed over the agents, the game's result) of one game."""
     observations, _ = env.reset(seed=seed)
     width, u_max = env.config.region.width, env.config.pursuers.u_max
     total = 0.0
     while env.agents:
         observations, rewards, *_ = env.step(policy(observations, gains, width, u_max))
         total += sum(rewards.values())
-    return total, env.game.result().time_to_capture_all
+    return total, env.game.result()
 
 
 def cross_entropy(env, seeds: list[int], iterations: int, population: int, rng: np.random.Generator):
@@ -88,11 +88,13 @@ def main() -> None:
     gains = cross_entropy(env, train, args.iterations, args.population, np.random.default_rng(0))
     learned_s = time.perf_counter() - started
     seeds = list(range(args.seeds))
-    times = {"learned": [episode(env, gains, seed)[1] for seed in seeds]}
+    results = {"learned": [episode(env, gains, seed)[1] for seed in seeds]}
     for method in ("greedy", "bottleneck"):
-        times[method] = [run(configuration.load(overrides=[*BASELINE, f"assignment.method={method}"], seed=seed))
-                         .time_to_capture_all for seed in seeds]
-    table = {name: {"capture_all_rate": float(np.mean([t is not None for t in ts])),
+        results[method] = [run(configuration.load(overrides=[*BASELINE, f"assignment.method={method}"], seed=seed))
+                           for seed in seeds]
+    times = {name: [r.time_to_capture_all for r in rs] for name, rs in results.items()}
+    table = {name: {"captured_mean": float(np.mean([r.captured for r in results[name]])),
+                    "capture_all_rate": float(np.mean([t is not None for t in ts])),
                     "time_to_capture_all_median_s": float(np.median([t for t in ts if t is not None]))
                     if any(t is not None for t in ts) else None} for name, ts in times.items()}
     print(json.dumps({"gains_a_b": gains.tolist(), "training_s": learned_s, "seeds": args.seeds,

@@ -6,7 +6,8 @@
 * ``tracking``, ``planning``, ``following``: a factory ``Config -> instance`` of the layer's
   Protocol (:class:`~pegsn.tracking.base.Tracker`, :class:`~pegsn.planning.base.Planner`,
   :class:`~pegsn.following.base.Follower`);
-* ``control``: a factory ``Config -> controller (e, v, u_max) -> u`` (:mod:`pegsn.control`);
+* ``control``: a factory ``(control section, dt_s) -> controller (e, v, u_max) -> u``
+  (:mod:`pegsn.control`; the followers build it, and Fig. 4 builds it without a whole Config);
 * ``evaders``: a factory ``Config -> policy or None`` of the evaders' motion (``evaders.model``;
   :class:`~pegsn.dynamics.evaders.EvasionPolicy`).
 

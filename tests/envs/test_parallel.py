@@ -45,3 +45,28 @@ def test_unknown_choices_are_one_line_errors():
         parallel_env(reward_weights={"speed": 1.0})
     with pytest.raises(PegsnError, match="evaders.count"):
         parallel_env(evaders__count=-1)
+
+
+ASSIGN = dict(LIGHT, planning__method="sequential", following__method="mpc", sim__duration_s=30.0)
+
+
+def test_the_assignment_action_passes_the_api_and_seed_tests_and_steps_a_scan():
+    parallel_api_test(parallel_env(action="assignment", **ASSIGN), num_cycles=40)
+    parallel_seed_test(lambda: parallel_env(action="assignment", **ASSIGN), num_cycles=10)
+    env = parallel_env(action="assignment", **ASSIGN)
+    env.reset(seed=0)
+    env.step({agent: 4 for agent in env.agents})  # "the assigner's choice" (K = 4)
+    assert env.game.t == pytest.approx(1.0) and env.action_space("pursuer_0").n == 5
+
+
+def test_an_agents_choice_wins_over_the_assigner_and_conflicts_go_in_agent_order():
+    env = parallel_env(action="assignment", **ASSIGN)
+    env.reset(seed=2)
+    while len(env.game.station.tracks) < 2:
+        env.step({agent: 4 for agent in env.agents})
+    wanted = env._slots[0, 1]  # pursuer 0's second-nearest track
+    same = int(np.flatnonzero(env._slots[1] == wanted)[0])  # where pursuer 1 sees that track
+    env.step({"pursuer_0": 1, "pursuer_1": same, "pursuer_2": 4})
+    assigned = env.game.observe().assignment
+    assert assigned[0] == wanted and assigned[1] != wanted  # the first agent's choice wins, the later yields
+    assert env.game.result().methods["assignment"] == "agents+bottleneck-min-sum"
