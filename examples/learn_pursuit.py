@@ -8,8 +8,9 @@ refitted each iteration) on the mean episode return over the training seeds, wit
 default reward weights. It is then played on ``--seeds`` evaluation seeds (disjoint from the training
 ones) beside ``sim.run`` with greedy and with bottleneck assignment, both with the sequential planner
 and the MPC follower below them, all with the same tracker (GNN) and the same seeds, so that the
-comparison is paired. Prints one JSON object: per policy the capture-all rate and the median time to
-capture all, the mean number captured, and the paired differences of the learned policy's time against each baseline.
+comparison is paired. Prints one JSON object: per policy the capture-all rate, the median time to
+capture all and the mean number captured; and the paired differences of the learned policy's time
+against each baseline.
 
     .venv/bin/python examples/learn_pursuit.py [--seeds 50] [--iterations 6] [--population 10]
 

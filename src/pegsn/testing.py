@@ -40,7 +40,8 @@ def _unchanged(before: list[np.ndarray], after: tuple[np.ndarray, ...], what: st
         assert np.array_equal(old, new, equal_nan=True), f"{what}: an input was modified in place"
 
 
-def scan_reports(scans: int, period: float, rng: np.random.Generator, *, false_alarm: bool = False) -> list[Reports]:
+def scan_reports(scans: int, period: float, rng: np.random.Generator, *,
+                 false_alarm: bool = False) -> list[Reports]:
     """Reports of two targets crossing the region at constant velocity, one report each per scan with
     0.5 m noise, sensed and delivered at the scan time; ``false_alarm`` sets every (ignored) flag."""
     start, velocity = np.array([[20.0, 30.0], [70.0, 60.0]]), np.array([[0.5, 0.2], [-0.3, 0.4]])
@@ -78,12 +79,14 @@ def check_tracker(factory: Callable[[Config], Any], config: Config | None = None
             for track in tracks:
                 assert isinstance(track, Track), "tracker: update must return Track records"
                 assert track.state.shape == (4,) and track.covariance.shape == (4, 4), "tracker: shapes"
-                assert np.isfinite(track.state).all() and track.t <= k * period + 1e-9, "tracker: state or time"
+                assert np.isfinite(track.state).all(), "tracker: a state that is not finite"
+                assert track.t <= k * period + 1e-9, "tracker: an estimate from the future"
                 cov = track.covariance
-                assert np.allclose(cov, cov.T) and np.linalg.eigvalsh(cov).min() >= -1e-9, "tracker: covariance"
+                assert np.allclose(cov, cov.T), "tracker: a covariance that is not symmetric"
+                assert np.linalg.eigvalsh(cov).min() >= -1e-9, "tracker: a covariance that is not PSD"
             rows.append(_track_rows(tracks))
         diagnostics = tracker.diagnostics()
-        assert isinstance(diagnostics.get("dropped_reports"), int), "tracker: diagnostics()['dropped_reports']"
+        assert isinstance(diagnostics.get("dropped_reports"), int), "tracker: no diagnostics()['dropped_reports']"
         outputs.append(rows)
     assert outputs[0] == outputs[2], "tracker: not deterministic (same configuration, same reports)"
     assert outputs[0] == outputs[1], "tracker: its tracks depend on the false_alarm flags (the truth)"
@@ -102,11 +105,13 @@ def check_assigner(assigner: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray
         rows, cols = (np.asarray(a) for a in assigner(cost))
         _unchanged(before, (cost,), "assigner")
         assert rows.shape == cols.shape == (min(shape),), f"assigner: {min(shape)} pairs for a {shape} matrix"
-        assert np.all(np.diff(rows) > 0) and len(set(cols.tolist())) == len(cols), "assigner: repeats or order"
+        assert np.all(np.diff(rows) > 0), "assigner: rows must be increasing"
+        assert len(set(cols.tolist())) == len(cols), "assigner: a column assigned twice"
         assert np.all((0 <= rows) & (rows < shape[0])) and np.all((0 <= cols) & (cols < max(shape[1], 1))), \
             "assigner: indices out of range"
         again = assigner(cost.copy())
-        assert np.array_equal(rows, again[0]) and np.array_equal(cols, again[1]), "assigner: not deterministic"
+        same = np.array_equal(rows, again[0]) and np.array_equal(cols, again[1])
+        assert same, "assigner: not deterministic"
     for bad in (np.ones(3), np.array([[1.0, np.nan]])):
         try:
             assigner(bad)

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pegsn.config import ControlConfig
+from pegsn.config import RobustControl
 from pegsn.control import axis_time, bang_bang, corner_claim, make_controller, robust_min_time, switching_function
 from pegsn.control.robust import input_levels, uncertainty_offsets
 
@@ -72,7 +72,7 @@ def test_the_factory_passes_w_z_n_and_the_levels_to_the_law():
     under the configuration's own W, Z, N and p, on states where these bounds change the choice
     (the same law with W = Z = N = 0, or with the default bounds, picks otherwise on some of them).
     Fails against a factory that drops W, Z, N (checked) or the levels."""
-    control = ControlConfig(method="robust", w_bound=0.3, z_bound=2.0, n_bound=0.4, levels=7)
+    control = RobustControl(w_bound=0.3, z_bound=2.0, n_bound=0.4, levels=7)
     dt, u_max = 0.1, 0.5
     e, v = _states(9)
     u = make_controller(control, dt)(e[:, None], v[:, None], u_max)[:, 0]
@@ -81,7 +81,7 @@ def test_the_factory_passes_w_z_n_and_the_levels_to_the_law():
     assert set(np.round(u / u_max, 12)) <= set(np.round(inputs / u_max, 12))
     chosen = worst[np.arange(len(e)), np.argmin(np.abs(inputs[None, :] - u[:, None]), axis=1)]
     np.testing.assert_allclose(chosen, worst.min(axis=1), rtol=1e-9, atol=1e-9)
-    for w, z, n in ((0.0, 0.0, 0.0), (ControlConfig().w_bound, ControlConfig().z_bound, ControlConfig().n_bound)):
+    for w, z, n in ((0.0, 0.0, 0.0), (RobustControl().w_bound, RobustControl().z_bound, RobustControl().n_bound)):
         other = robust_min_time(e, v, u_max, dt=dt, w=w, z=z, n=n, levels=7)
         other_worst = worst[np.arange(len(e)), np.argmin(np.abs(inputs[None, :] - other[:, None]), axis=1)]
         assert np.any(other_worst > worst.min(axis=1) + 1e-6)  # these states separate the bounds

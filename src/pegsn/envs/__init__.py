@@ -11,7 +11,8 @@ from __future__ import annotations
 from typing import Any
 
 
-def parallel_env(config: Any = None, agents: str = "pursuers", action: str = "acceleration", **overrides: Any):
+def parallel_env(config: Any = None, agents: str = "pursuers", action: str = "acceleration",
+                 **overrides: Any):
     """A PettingZoo ``ParallelEnv`` over a game (:class:`pegsn.envs.parallel.PursuitEnv`)."""
     from pegsn.envs.parallel import PursuitEnv
 
@@ -19,7 +20,8 @@ def parallel_env(config: Any = None, agents: str = "pursuers", action: str = "ac
 
 
 def gym_env(config: Any = None, **overrides: Any):
-    """A Gymnasium ``Env``: pursuer 0 learns, the others fly the configured stack (:class:`pegsn.envs.gym.SinglePursuerEnv`)."""
+    """A Gymnasium ``Env``: pursuer 0 learns, the others fly the configured stack
+    (:class:`pegsn.envs.gym.SinglePursuerEnv`)."""
     from pegsn.envs.gym import SinglePursuerEnv
 
     return SinglePursuerEnv(config, **overrides)

@@ -67,7 +67,8 @@ def make_config(config: Config | str | None, overrides: dict[str, Any]) -> Confi
     return configuration.build(data)
 
 
-def observe(view: Observation, width: float, max_tracks: int, energy_budget: float) -> tuple[np.ndarray, np.ndarray]:
+def observe(view: Observation, width: float, max_tracks: int,
+            energy_budget: float) -> tuple[np.ndarray, np.ndarray]:
     """(P, 5 + 7 K) float32 observations of every pursuer from the base station's view (see the module),
     and (P, K) the track id in each slot (-1: empty)."""
     n = len(view.pursuers)
@@ -143,7 +144,8 @@ class PursuitEnv(ParallelEnv):
             if self.config.assignment.hysteresis_s is not None:
                 raise PegsnError("assignment.hysteresis_s: must be unset for the 'assignment' action")
             method = self.config.assignment.method
-            self.game = Game(self.config, assignment=ChosenAssignment(entry("assignment", method).obj, method))
+            chooser = ChosenAssignment(entry("assignment", method).obj, method)
+            self.game = Game(self.config, assignment=chooser)
             self._action_space = spaces.Discrete(self.max_tracks + 1)
         else:
             self.game = Game(self.config)
@@ -187,8 +189,9 @@ class PursuitEnv(ParallelEnv):
             while not game.done and not game.scan_due:
                 reward += self._control_step(u)
         else:
+            bound = self.config.pursuers.u_max
             for agent, a in actions.items():
-                u[int(agent.rsplit("_", 1)[1])] = np.clip(a, -self.config.pursuers.u_max, self.config.pursuers.u_max)
+                u[int(agent.rsplit("_", 1)[1])] = np.clip(a, -bound, bound)
             reward = self._control_step(u)
         ended = game.done
         terminated = ended and game.evaders.finished(game.t)
