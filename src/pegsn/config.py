@@ -198,7 +198,13 @@ class MCMCDATracking(TrackingConfig):
     """``tracking.method = "mcmcda"``: the online multi-scan MCMCDA of :mod:`pegsn.tracking.online`."""
 
     method: str = "mcmcda"
-    window: int = Field(10, ge=2, le=60, description="scans in the sliding window")
+    window: int | None = Field(None, ge=2, le=60, description="scans in the sliding window; default max(10, lag + d_bar + 1)")
+    lag: int | None = Field(None, ge=0, le=60, description="scans after which a report's association is final; default max_delay + d_bar")
+    max_delay: int | None = Field(
+        None, ge=0, le=60, description="scans by which 99% of reports arrive; default from the network's delay model "
+        "(eq. 1 over the farthest node's hops), in pegsn track the file's own 99th percentile")
+    v0_std: float | None = Field(None, gt=0, le=SPEED_MAX, description="velocity prior of a new track, per axis [m/s]; default evaders.speed_max")
+    false_alarm_rate: float | None = Field(None, gt=0, le=RATE_MAX, description="false alarms per scan over the region; default network.false_alarm_rate")
     samples: int = Field(1000, ge=1, le=ITERATIONS_MAX, description="chain steps per window")
     d_bar: int = Field(3, ge=1, le=60, description="longest gap between two reports of a track [scans]")
     v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
@@ -304,7 +310,8 @@ SECTIONS: dict[str, type[_Section]] = {"tracking": TrackingConfig, "assignment":
 #: Keys of earlier versions, still accepted and mapped (with a one-line note): section -> old -> new.
 RENAMED: dict[str, dict[str, str]] = {
     "tracking": {f"mcmcda_{key}": key for key in
-                 ("window", "samples", "d_bar", "v_bar", "gamma", "p_z", "birth_rate", "overlap")},
+                 ("window", "lag", "max_delay", "v0_std", "false_alarm_rate", "samples", "d_bar", "v_bar",
+                  "gamma", "p_z", "birth_rate", "overlap")},
 }
 
 log = logging.getLogger("pegsn.config")
@@ -515,8 +522,11 @@ def estimate(config: Config) -> Cost:
     follow = config.following
     per_pursuer = follow.horizon_steps * follow.iterations * min(p, 10) if follow.method == "mpc" else 10
     plan = config.planning.budget * max(p, 1) if config.planning.method != "none" else 1
-    tracking = config.tracking
-    mcmcda = tracking.samples * tracking.window if isinstance(tracking, MCMCDATracking) else 0.0
+    mcmcda = 0.0
+    if isinstance(config.tracking, MCMCDATracking):
+        from pegsn.tracking.online import window_and_lag  # the derived window (the tracking layer imports this module)
+
+        mcmcda = config.tracking.samples * window_and_lag(config)[0]
     work = {"pursuers.count": steps * p * per_pursuer + scans * p * plan,
             "tracking.samples": scans * mcmcda,
             "network.false_alarm_rate": scans * 10 * (e + net.false_alarm_rate) * (1 + config.tracking.confirm_hits)}
