@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -327,16 +328,34 @@ def parser() -> argparse.ArgumentParser:
 PLAYING = ("run", "figure", "sweep", "avoidance", "track")
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every clean-up path (staging folders, a sweep's merge) runs."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; exit 2 for a user mistake, 130 on Ctrl-C (SIGINT) and 143 on SIGTERM, each one line.
+
+    An interrupted command leaves the previous output as it was and removes its staging folder.
+    """
     args = parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
-    if args.command in PLAYING:
-        announce_compilation()
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        if args.command in PLAYING:
+            announce_compilation()
         return handler(args)
     except PegsnError as error:
         print(f"pegsn: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as interrupt:
+        print("pegsn: interrupted", file=sys.stderr)
+        return 143 if isinstance(interrupt, Terminated) else 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -216,7 +216,7 @@ def plot_metric(summary: list[dict[str, Any]], metric: str, path: Path) -> Path:
     high = np.nan_to_num(np.array([row["hi"] for row in rows]) - mean)
     fig, ax = plt.subplots(figsize=(max(4.0, 1.7 * len(rows) + 1), 4.5))
     ax.errorbar(x, mean, yerr=[low, high], fmt="o", capsize=4)
-    ax.set_xticks(x, [f"point {row['point']}\n" + row["label"].replace(" ", "\n") + f"\nn = {row['n']}"
+    ax.set_xticks(x, [f"point {row['point']}\n" + row["label"].replace("$", r"\$").replace(" ", "\n") + f"\nn = {row['n']}"
                       for row in rows], fontsize=7)
     ax.set_ylabel(metric)
     ax.set_title(f"{metric}: mean and {LEVEL:.0%} {rows[0]['interval']} interval per point" if rows else metric)
@@ -274,7 +274,7 @@ def rich_tables(report: Report) -> list:
     for metric in dict.fromkeys(row["metric"] for row in report.summary):
         rows = [r for r in report.summary if r["metric"] == metric]
         table = Table("point", "label", "n", "failed", "mean", f"{LEVEL:.0%} interval",
-                      title=f"{metric} ({rows[0]['interval']} interval)")
+                      title=f"{escape(metric)} ({rows[0]['interval']} interval)")
         for row in rows:
             table.add_row(str(row["point"]), escape(row["label"]), str(row["n"]), str(row["failed"]),
                           cell(row["mean"]), f"[{cell(row['lo'])}, {cell(row['hi'])}]")
@@ -282,12 +282,12 @@ def rich_tables(report: Report) -> list:
     if report.paired:
         table = Table("metric", "B - A", "pairs", "mean", f"{LEVEL:.0%} t interval", title="paired differences")
         for row in report.paired:
-            table.add_row(row["metric"], f"{row['b']} - {row['a']}", str(row["n"]), cell(row["mean"]),
+            table.add_row(escape(row["metric"]), f"{row['b']} - {row['a']}", str(row["n"]), cell(row["mean"]),
                           f"[{cell(row['lo'])}, {cell(row['hi'])}]")
         tables.append(table)
     if report.bookkeeping:
         names = [key for key in report.bookkeeping[0] if key not in ("point", "label")]
-        table = Table("point", "label", *names, title="bookkeeping (not metrics)")
+        table = Table("point", "label", *map(escape, names), title="bookkeeping (not metrics)")
         for row in report.bookkeeping:
             table.add_row(str(row["point"]), escape(row["label"]),
                           *(str(row[k]) if isinstance(row[k], int) else cell(row[k]) for k in names))

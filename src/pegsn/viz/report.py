@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from urllib.parse import quote
 
 from pegsn.config import Config
 
@@ -15,6 +16,16 @@ def _value(value) -> str:
     return "n/a" if value is None else str(value)
 
 
+#: Characters that open Markdown's inline markup, or end a table cell, where user strings stand (mid-line).
+_MARKDOWN = set("\\`*_{}[]()#!|~$")
+_HTML = {"<": "&lt;", ">": "&gt;", "&": "&amp;", '"': "&quot;"}
+
+
+def markdown(text: object) -> str:
+    """``text`` shown literally in Markdown: punctuation backslash-escaped, HTML's characters as entities."""
+    return "".join(_HTML.get(c, f"\\{c}" if c in _MARKDOWN else c) for c in str(text)).replace("\n", " ")
+
+
 def write_report(summary: dict, config: Config, folder: Path, files: list[str]) -> Path:
     """Write ``report.md`` in ``folder``: the metrics table, the layers used, and ``files`` linked."""
     layers = {name: getattr(config, name).method for name in ("tracking", "assignment", "planning", "following",
@@ -25,19 +36,20 @@ def write_report(summary: dict, config: Config, folder: Path, files: list[str]) 
         f"{summary['captured']} of {summary['evaders']} evaders captured"
         + (f", the last at t = {summary['time_to_capture_all']:.1f} s." if summary["time_to_capture_all"] else "."),
         "",
-        "Layers: " + ", ".join(f"{name} `{method}`" for name, method in layers.items())
+        "Layers: " + ", ".join(f"{name} {markdown(method)}" for name, method in layers.items())
         + f"; configuration hash `{config.digest()}` (`config.toml`).",
         "",
         "| metric | value |",
         "|---|---|",
-        *[f"| {key} | {_value(value)} |" for key, value in summary.items()],
+        *[f"| {markdown(key)} | {markdown(_value(value))} |" for key, value in summary.items()],
         "",
     ]
     for name in files:
+        link = f"<{quote(name)}>"
         if name.endswith((".png", ".gif")):
-            lines += [f"![{name}]({name})", ""]
+            lines += [f"![{markdown(name)}]({link})", ""]
         else:
-            lines += [f"- [{name}]({name})"]
+            lines += [f"- [{markdown(name)}]({link})"]
     path = folder / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
