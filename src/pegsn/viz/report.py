@@ -26,6 +26,11 @@ def markdown(text: object) -> str:
     return "".join(_HTML.get(c, f"\\{c}" if c in _MARKDOWN else c) for c in str(text)).replace("\n", " ")
 
 
+def _code(text: str) -> str:
+    """``text`` as a code span (shown literally, HTML included), or escaped if it holds a backtick."""
+    return f"`{text}`" if "`" not in text and "\n" not in text else markdown(text)
+
+
 def write_report(summary: dict, config: Config, folder: Path, files: list[str]) -> Path:
     """Write ``report.md`` in ``folder``: the metrics table, the layers used, and ``files`` linked."""
     layers = {name: getattr(config, name).method for name in ("tracking", "assignment", "planning", "following",
@@ -36,16 +41,16 @@ def write_report(summary: dict, config: Config, folder: Path, files: list[str]) 
         f"{summary['captured']} of {summary['evaders']} evaders captured"
         + (f", the last at t = {summary['time_to_capture_all']:.1f} s." if summary["time_to_capture_all"] else "."),
         "",
-        "Layers: " + ", ".join(f"{name} {markdown(method)}" for name, method in layers.items())
+        "Layers: " + ", ".join(f"{name} {_code(method)}" for name, method in layers.items())
         + f"; configuration hash `{config.digest()}` (`config.toml`).",
         "",
         "| metric | value |",
         "|---|---|",
-        *[f"| {markdown(key)} | {markdown(_value(value))} |" for key, value in summary.items()],
+        *[f"| {key} | {_value(value)} |" for key, value in summary.items()],
         "",
     ]
     for name in files:
-        link = f"<{quote(name)}>"
+        link = quote(name)
         if name.endswith((".png", ".gif")):
             lines += [f"![{markdown(name)}]({link})", ""]
         else:
