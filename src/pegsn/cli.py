@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -209,19 +210,19 @@ the model is the configuration's; set it for your data with --set or CONFIG.toml
   sim.scan_period_s                   scan period, the reports' time grid [s] (1)
   region.width, region.height         the surveyed region [m] (100)
   network.p_d                         detection probability per scan (0.95)
-  tracking.mcmcda_false_alarm_rate    false alarms per scan over the region (network.false_alarm_rate)
+  tracking.false_alarm_rate           false alarms per scan over the region (network.false_alarm_rate)
   tracking.measurement_noise_std      sqrt(R) [m] (network.r_s / 4)
   tracking.accel_noise_std            sqrt(Q) of model (22) [m/s^2] (0.15)
-  tracking.mcmcda_v0_std              velocity prior of a new track per axis [m/s] (evaders.speed_max)
-  tracking.mcmcda_v_bar               largest speed of a track's neighbourhood [m/s]
-  tracking.mcmcda_birth_rate          new targets per scan over the region (0.05)
-  tracking.mcmcda_p_z                 per-scan probability that a track ends (0.01)
-  tracking.mcmcda_d_bar               longest gap between two reports of a track [scans] (3)
-  tracking.mcmcda_max_delay           scans by which 99% of reports arrive (the file's own)
-  tracking.mcmcda_lag                 scans after which an association is final (max_delay + d_bar)
-  tracking.mcmcda_window              scans in the sliding window (max(10, lag + d_bar + 1))
+  tracking.v0_std                     velocity prior of a new track per axis [m/s] (evaders.speed_max)
+  tracking.v_bar                      largest speed of a track's neighbourhood [m/s]
+  tracking.birth_rate                 new targets per scan over the region (0.05)
+  tracking.p_z                        per-scan probability that a track ends (0.01)
+  tracking.d_bar                      longest gap between two reports of a track [scans] (3)
+  tracking.max_delay                  scans by which 99% of reports arrive (the file's own)
+  tracking.lag                        scans after which an association is final (max_delay + d_bar)
+  tracking.window                     scans in the sliding window (max(10, lag + d_bar + 1))
 example:
-  pegsn track reports.csv --set network.p_d=0.85 --set tracking.mcmcda_false_alarm_rate=6 --out tracks.csv
+  pegsn track reports.csv --set network.p_d=0.85 --set tracking.false_alarm_rate=6 --out tracks.csv
 """
 
 
@@ -327,16 +328,34 @@ def parser() -> argparse.ArgumentParser:
 PLAYING = ("run", "figure", "sweep", "avoidance", "track")
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every clean-up path (staging folders, a sweep's merge) runs."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; exit 2 for a user mistake, 130 on Ctrl-C (SIGINT) and 143 on SIGTERM, each one line.
+
+    An interrupted command leaves the previous output as it was and removes its staging folder.
+    """
     args = parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
-    if args.command in PLAYING:
-        announce_compilation()
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        if args.command in PLAYING:
+            announce_compilation()
         return handler(args)
     except PegsnError as error:
         print(f"pegsn: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as interrupt:
+        print("pegsn: interrupted", file=sys.stderr)
+        return 143 if isinstance(interrupt, Terminated) else 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ table (a test keeps the two equal).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import typing
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ import annotated_types
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from pegsn.config import Config
+from pegsn.config import SECTIONS, Config, section_models
 
 _BOUNDS = ((annotated_types.Ge, ">="), (annotated_types.Gt, ">"), (annotated_types.Le, "<="),
            (annotated_types.Lt, "<"))
@@ -63,11 +64,30 @@ def keys(model: type[BaseModel] = Config, prefix: str = "") -> list[Key]:
     out: list[Key] = []
     for name, field in model.model_fields.items():
         default = field.default if field.default is not PydanticUndefined else None
+        if isinstance(default, BaseModel) and not prefix and name in SECTIONS:
+            out += _layer_keys(name)
+            continue
         if isinstance(default, BaseModel):
             out += keys(type(default), f"{prefix}{name}.")
             continue
         out.append(Key(f"{prefix}{name}", _type_name(field.annotation), _default(field), _bound(field),
                        field.description or ""))
+    return out
+
+
+def _layer_keys(section: str) -> list[Key]:
+    """A layer's section: its common keys, then each registered method's own keys, named by method."""
+    from pegsn import registry
+
+    method_key = registry.LAYERS[section][1]
+    out: list[Key] = []
+    seen: set[str] = set()
+    for model in section_models(section):
+        label = "" if model is SECTIONS[section] else f"({method_key} {model.model_fields[method_key].default}) "
+        for key in keys(model, f"{section}."):
+            if key.name not in seen:
+                seen.add(key.name)
+                out.append(dataclasses.replace(key, description=label + key.description))
     return out
 
 

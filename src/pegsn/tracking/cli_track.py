@@ -11,7 +11,7 @@ game's base station. MCMCDA's delay law is the file's own (:func:`file_arrival`)
 
 Output: one row per track and scan at the sensing times, ``t,track_id,x,y,vx,vy`` and the
 covariance ``P_xx,P_xy,P_yy,P_vxvx,P_vyvy,P_xvx,P_yvy``: for MCMCDA the final estimate (each
-report's association as it was frozen at ``tracking.mcmcda_lag``, or its last for the newest
+report's association as it was frozen at ``tracking.lag``, or its last for the newest
 scans; the Kalman filter run along each track from its first to its last report); for GNN the
 confirmed tracks as they were reported scan by scan.
 """
