@@ -153,10 +153,12 @@ def test_a_game_above_the_memory_or_work_cap_is_refused_unless_forced():
     with pytest.raises(PegsnError, match=r"^network\.n_nodes: .*GiB of memory.*--force"):
         config.load(overrides=big_network)
     assert config.load(overrides=big_network, force=True).network.n_nodes == 1_000_000
-    many = ["pursuers.count=200", "region.width=320", "region.height=320"]
+    many = ["pursuers.count=1000", "region.width=1000", "region.height=1000", "sim.duration_s=1000"]
     with pytest.raises(PegsnError, match=r"^pursuers\.count: .*units of work.*--force"):
         config.load(overrides=many)
-    # the README's 50 v 50 game stays under the caps
+    # 200 pursuers in a 320 m square (the planner's frozen paths indexed) and the README's 50 v 50 game
+    # stay under the caps
+    config.load(overrides=["pursuers.count=200", "region.width=320", "region.height=320"])
     config.load(overrides=["evaders.count=50", "pursuers.count=50", "region.width=320", "region.height=320",
                            "network.n_nodes=4096", "network.n_supernodes=16", "sim.duration_s=250"])
 

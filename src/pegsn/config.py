@@ -239,6 +239,7 @@ class PlanningConfig(_Section):
     lookahead_steps: int = Field(8, ge=1, le=SCANS_MAX, description="L: how long [steps] lower-ranked pursuers' braking paths bind")
     margin: float = Field(0.5, ge=0, le=LENGTH_MAX_M, description="the planner keeps pursuers.safe_distance + margin [m]")
     budget: int = Field(10000, ge=1, le=ITERATIONS_MAX, description="lattice nodes each search expands before it flies its deepest safe prefix")
+    scan_budget: int = Field(40000, ge=1, le=ITERATIONS_MAX, description="lattice nodes all the searches of one scan share (each gets at least budget / 16)")
     weight: float = Field(1.5, ge=1, le=100, description="the lattice search's heuristic inflation (a plan costs <= weight x optimum)")
     cell_m: float = Field(2.0, ge=1e-3, le=LENGTH_MAX_M, description="the lattice search keeps one node per step, velocity and position cell [m]")
 
@@ -480,9 +481,9 @@ def _toml_tables(model: BaseModel, path: list[str]) -> str:
 
 #: Caps on :func:`estimate`: a game above either is refused unless ``force`` (``--force``).
 MEMORY_CAP_BYTES = 4 * 2**30
-#: A worst case (every planner search spends its budget): the default game estimates 9e7 units
-#: and plays in about 10 s, the README's 50 v 50 game 7e9, 100 pursuers 2.2e10; 200 pursuers in a
-#: 320 m square (8e10) are refused.
+#: A worst case (every planner search spends its budget): the default game estimates 1.3e8 units
+#: and plays in about 10 s, the README's 50 v 50 game 1.2e9, 200 pursuers in a 320 m square 3.5e9;
+#: 1000 pursuers for 1000 s (8.7e10) are refused.
 WORK_CAP = 5e10
 
 
@@ -510,8 +511,9 @@ def estimate(config: Config) -> Cost:
     about 120 bytes each (k-d tree pairs, COO and CSR copies), the k supernodes' breadth-first
     trees 12 k n bytes, and the recorded history 8 bytes per number per scan (2 per evader,
     5 per pursuer, 10 per track); the network term is 1.1-1.3x the measured peak (tests). Work: per control step P followers of horizon x iterations
-    x min(P, 10) neighbour terms; per scan a search budget per pursuer against up to P
-    frozen paths, the chain's samples x window, and the reports (evaders + false alarms).
+    x min(P, 10) neighbour terms; per scan the planner's searches, which share ``scan_budget``
+    (each at least ``budget / 16``) at a cost per node set by the local density (the frozen paths
+    are indexed), the chain's samples x window, and the reports (evaders + false alarms).
     """
     sim, net, e, p = config.sim, config.network, config.evaders.count, config.pursuers.count
     scans, steps = sim.duration_s / sim.scan_period_s, sim.duration_s / sim.dt_s
@@ -521,13 +523,14 @@ def estimate(config: Config) -> Cost:
               "sim.duration_s": 8 * scans * (2 * e + 5 * p + 10 * e + net.false_alarm_rate)}
     follow = config.following
     per_pursuer = follow.horizon_steps * follow.iterations * min(p, 10) if follow.method == "mpc" else 10
-    plan = config.planning.budget * max(p, 1) if config.planning.method != "none" else 1
+    plan = 10 * (config.planning.scan_budget + p * config.planning.budget / 16) \
+        if config.planning.method != "none" else p  # the frozen paths indexed: nodes cost the local density
     mcmcda = 0.0
     if isinstance(config.tracking, MCMCDATracking):
         from pegsn.tracking.online import window_and_lag  # the derived window (the tracking layer imports this module)
 
         mcmcda = config.tracking.samples * window_and_lag(config)[0]
-    work = {"pursuers.count": steps * p * per_pursuer + scans * p * plan,
+    work = {"pursuers.count": steps * p * per_pursuer + scans * plan,
             "tracking.samples": scans * mcmcda,
             "network.false_alarm_rate": scans * 10 * (e + net.false_alarm_rate) * (1 + config.tracking.confirm_hits)}
     return Cost(memory=memory, work=work)

@@ -68,7 +68,7 @@ def test_search_gives_the_same_plan_from_arrays_and_from_an_index():
     frozen = np.stack([np.column_stack([np.full(length, 3.0), 1.4 * (t - 2.0)]),
                        np.column_stack([np.full(length, 40.0), t])])
     kw = dict(clearance=1.0, u_max=2.0, h=0.5, length=length, budget=10**5, weight=1.0, cell=1e-6)
-    plain, found = search(start, target, frozen, None, **kw)
-    indexed, found_indexed = search(start, target, FrozenIndex.of(frozen, None, pad=1.0, size=0.7), **kw)
+    plain, found, _ = search(start, target, frozen, None, **kw)
+    indexed, found_indexed, _ = search(start, target, FrozenIndex.of(frozen, None, pad=1.0, size=0.7), **kw)
     assert found and found_indexed
     np.testing.assert_array_equal(plain, indexed)

@@ -71,7 +71,7 @@ def test_exact_search_finds_the_exhaustive_optimum_where_the_straight_path_colli
     start, target, frozen = crossing(length)
     straight = discrete_rollout(start, target, U, H, length - 1)[0]
     assert segment_distances(straight[0][None, :, :2], frozen).min() < CLEARANCE  # it must give way
-    paths, found = search(start, target, frozen, None, length=length, **EXACT)
+    paths, found, _ = search(start, target, frozen, None, length=length, **EXACT)
     assert found
     assert segment_distances(paths[:, :, :2], frozen).min() >= CLEARANCE - 1e-12
     optimum = exhaustive(start, target, frozen, length)
@@ -84,7 +84,7 @@ def test_inflated_search_costs_at_most_weight_times_the_optimum(weight):
     length = 10
     start, target, frozen = crossing(length)
     optimum = exhaustive(start, target, frozen, length)
-    paths, found = search(start, target, frozen, None, length=length, **{**EXACT, "weight": weight})
+    paths, found, _ = search(start, target, frozen, None, length=length, **{**EXACT, "weight": weight})
     assert found and segment_distances(paths[:, :, :2], frozen).min() >= CLEARANCE - 1e-12
     assert optimum <= path_cost(paths, target) <= weight * optimum + 1e-9
 
@@ -95,7 +95,7 @@ def test_a_pursuer_inside_the_clearance_plans_its_way_out_without_coming_closer(
     length = 16
     start, target = np.array([[0.0, 0.0, 0.0, 0.0]]), np.array([[6.0, 0.0, 0.0, 0.0]])
     frozen = np.tile([[0.5, 0.3]], (length, 1))[None]  # resting 0.58 m away, beside the way to the goal
-    paths, found = search(start, target, frozen, None, length=length, **{**EXACT, "weight": 1.5, "cell": 0.5})
+    paths, found, _ = search(start, target, frozen, None, length=length, **{**EXACT, "weight": 1.5, "cell": 0.5})
     assert found
     gap = np.linalg.norm(paths[0, :, :2] - frozen[0], axis=1)
     regained = np.argmax(gap >= CLEARANCE)
@@ -112,7 +112,7 @@ def test_joint_search_keeps_the_clearance_within_the_group_and_spends_no_more_th
     target = np.array([[6.0, 0.1, 0.0, 0.0], [0.0, -0.1, 0.0, 0.0]])
     straight = discrete_rollout(start, target, U, H, length - 1)[0]
     assert segment_distances(straight[0][:, :2], straight[1][:, :2]).min() < CLEARANCE
-    paths, found = search(start, target, np.zeros((0, length, 2)), None, length=length,
+    paths, found, _ = search(start, target, np.zeros((0, length, 2)), None, length=length,
                           **{**EXACT, "weight": 1.5, "cell": 0.5})
     assert found and segment_distances(paths[0][:, :2], paths[1][:, :2]).min() >= CLEARANCE - 1e-12
     assert path_cost(paths, target) <= path_cost(straight, target) + 4 * H
@@ -121,7 +121,7 @@ def test_joint_search_keeps_the_clearance_within_the_group_and_spends_no_more_th
 def test_spent_budget_flies_the_deepest_safe_prefix_and_says_so():
     length = 10
     start, target, frozen = crossing(length)
-    paths, found = search(start, target, frozen, None, length=length, **{**EXACT, "budget": 1})
+    paths, found, _ = search(start, target, frozen, None, length=length, **{**EXACT, "budget": 1})
     assert not found
     np.testing.assert_array_equal(paths[0, 0], start[0])
     np.testing.assert_allclose(paths[0], discrete_rollout(start, target, U, H, length - 1)[0][0])  # the root's feedback

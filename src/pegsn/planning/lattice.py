@@ -168,30 +168,33 @@ def _clear(before, after, k, frozen, until, clearance, index):
 
 
 @numba.njit(cache=True)
-def _conflict(path, frozen, until, clearance, index):
+def _conflict(path, frozen, until, clearance, index, first):
     """Compiled kernel of :func:`conflict`."""
-    for k in range(path.shape[0] - 1):
+    for k in range(first, path.shape[0] - 1):
         if not _keeps_frozen(path[k], path[k + 1], k, frozen, until, clearance, index, True):
             return k
     return -1
 
 
-def conflict(path: np.ndarray, frozen: FrozenIndex, clearance: float, until: np.ndarray | None = None) -> int | None:
-    """Index of the first segment where ``path`` (S, >= 2) comes closer than ``clearance`` [m] (at most the
-    index's ``pad``) to a segment of a ``frozen`` path while it binds (``until`` (F,) in place of the
-    index's own); None when it never does (:func:`pegsn.planning.sequential.first_conflict`, indexed)."""
+def conflict(path: np.ndarray, frozen: FrozenIndex, clearance: float, until: np.ndarray | None = None,
+             first: int = 0) -> int | None:
+    """Index of the first segment from ``first`` on where ``path`` (S, >= 2) comes closer than ``clearance``
+    [m] (at most the index's ``pad``) to a segment of a ``frozen`` path while it binds (``until`` (F,) in
+    place of the index's own); None when it never does (:func:`pegsn.planning.sequential.first_conflict`,
+    indexed)."""
     until = frozen.until if until is None else np.asarray(until, dtype=np.int64)
     hit = _conflict(np.ascontiguousarray(path[:, :2], dtype=float), frozen.paths, until, float(clearance),
-                    frozen.arrays)
+                    frozen.arrays, int(first))
     return None if hit < 0 else int(hit)
 
 
 @numba.njit(cache=True)
-def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole, index):
+def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole, index, end):
     """The joint feedback from ``state`` (N, 4) at step ``k`` to the end: its states (length - k, N, 4),
-    whether it keeps the clearance, and its time to rest [s] from step 0 (the horizon's end plus the
-    closed form where it does not reach rest). Unless ``whole``, it stops at the first step that breaks
-    the clearance (the goal test needs no more; the states past it and the cost are then left unset)."""
+    whether it keeps the clearance on the segments before ``end``, and its time to rest [s] from step 0
+    (the horizon's end plus the closed form where it does not reach rest). Unless ``whole``, it stops at
+    the first segment that breaks the clearance (the goal test needs no more; the states past it and
+    the cost are then left unset)."""
     n = state.shape[0]
     states = np.empty((length - k, n, 4))
     states[0] = state
@@ -203,7 +206,7 @@ def _tail(state, target, k, frozen, until, clearance, u_max, h, length, whole, i
         for i in range(n):
             if _feedback_step(now[i], target[i], step, u_max, h, nxt[i], u) and rest[i] < 0:
                 rest[i] = step
-        if clear and not _clear(now, nxt, step, frozen, until, clearance, index):
+        if clear and step < end and not _clear(now, nxt, step, frozen, until, clearance, index):
             clear = False
             if not whole:
                 return states, clear, np.inf
@@ -267,8 +270,9 @@ def _key(state, start, k, u_max, h, cell):
 
 
 @numba.njit(cache=True)
-def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell, index):
-    """Compiled kernel of :func:`search`: returns paths (N, length, 4) and whether they keep the clearance."""
+def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, weight, cell, index, end):
+    """Compiled kernel of :func:`search`: returns paths (N, length, 4), whether they keep the clearance
+    and the nodes expanded."""
     n = start.shape[0]
     options = 9 if n == 1 else 10  # a joint search may also keep a pursuer on its feedback
     fan = options**n
@@ -292,7 +296,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
             break
         if k[node] > k[deepest] or (k[node] == k[deepest] and f[node] < f[deepest]):
             deepest = node
-        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False, index)
+        _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False, index, end)
         if count + fan + 1 > len(f):  # grow every node array, and the heap, to fit this expansion
             more = 2 * (count + fan + 1) - len(f)
             states = np.concatenate((states, np.empty((more, n, 4))))
@@ -335,19 +339,19 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     found = best >= 0  # the goal popped, else the cheapest pushed before the budget ran out
     node = parent[best] if found else deepest
     paths = np.empty((n, length, 4))
-    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True, index)
+    tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True, index, end)
     for step in range(k[node], length):
         paths[:, step] = tail[step - k[node]]
     back = node
     while back >= 0:
         paths[:, k[back]] = states[back]
         back = parent[back]
-    return paths, found
+    return paths, found, expanded
 
 
 def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenIndex,
            until: np.ndarray | None = None, *, clearance: float, u_max: float, h: float, length: int,
-           budget: int, weight: float, cell: float) -> tuple[np.ndarray, bool]:
+           budget: int, weight: float, cell: float, end: int | None = None) -> tuple[np.ndarray, bool, int]:
     """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) that keeps ``clearance`` [m]
     from every ``frozen`` (O, length, 2) path while it binds (segments before ``until`` (O,), None: all)
     and within the group, over the input lattice (see the module docstring). ``frozen`` may come
@@ -356,8 +360,10 @@ def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenInd
 
     ``weight`` >= 1 inflates the heuristic (the plan costs at most ``weight`` times the optimum, and the
     search dives instead of widening over the many near-optimal plans); ``cell`` [m] sizes the closed
-    set's position cells. Returns paths (N, length, 4) sampled every ``h`` [s], and whether they keep the
-    clearance (False: ``budget`` expansions were spent; the deepest safe prefix, then the feedback)."""
+    set's position cells. A goal's feedback must keep the clearance on the segments before ``end``
+    (None: all of them). Returns paths (N, length, 4) sampled every ``h`` [s], whether they keep the
+    clearance (False: ``budget`` expansions were spent; the deepest safe prefix, then the feedback), and
+    the nodes expanded."""
     start = np.ascontiguousarray(start, dtype=float).reshape(-1, 4)
     if len(start) > MAX_JOINT:
         raise ValueError(f"search: at most {MAX_JOINT} pursuers jointly, got {len(start)}")
@@ -365,4 +371,4 @@ def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenInd
         frozen = FrozenIndex.of(np.asarray(frozen, dtype=float).reshape(-1, length, 2), until, pad=clearance)
     return _astar(start, np.ascontiguousarray(target, dtype=float).reshape(-1, 4), frozen.paths, frozen.until,
                   float(clearance), float(u_max), float(h), int(length), int(budget), float(weight), float(cell),
-                  frozen.arrays)
+                  frozen.arrays, length - 1 if end is None else int(end))

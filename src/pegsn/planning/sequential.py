@@ -110,7 +110,8 @@ def first_conflict(path: np.ndarray, others: np.ndarray, clearance: float, until
 @dataclass(frozen=True, kw_only=True)
 class Search:
     """The planner's search: step ``h`` [s], ``horizon`` and ``lookahead`` in steps, the clearance
-    epsilon + margin [m], the bound U [m/s^2]; the lattice search's ``budget`` of expansions, heuristic
+    epsilon + margin [m], the bound U [m/s^2]; the lattice search's ``budget`` of expansions (of which
+    a scan's searches share ``scan_budget``, each getting at least a sixteenth of ``budget``), heuristic
     ``weight`` and closed-set ``cell`` [m] (:func:`pegsn.planning.lattice.search`); the ``tolerance`` [m]
     of a kept plan. The capture feedback is the discrete-time minimum-time law at the step ``h``
     (errata 6), rolled out compiled (:func:`~pegsn.planning.lattice.discrete_rollout`)."""
@@ -121,6 +122,7 @@ class Search:
     clearance: float
     u_max: float
     budget: int = 10000
+    scan_budget: int = 40000
     weight: float = 1.5
     cell: float = 2.0
     tolerance: float = 0.0
@@ -149,24 +151,47 @@ class Search:
         return discrete_rollout(state, moving_target(target, k, self.h), self.u_max, self.h, self.length - 1 - k)[0]
 
     def joint(self, start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenIndex,
-              until: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
+              until: np.ndarray | None = None, budget: int | None = None) -> tuple[np.ndarray, bool, int]:
         """The fastest joint capture of ``target`` (N, 4) from ``start`` (N, 4) on the input lattice
         (:func:`pegsn.planning.lattice.search`) that keeps the clearance from ``frozen`` (O, length, >= 2),
         or from the paths of an index padded by the clearance, while they bind, and within the group:
-        paths (N, length, 4) and whether it was found.
+        paths (N, length, 4), whether it was found, and the nodes it expanded (at most ``budget``, None:
+        the search's own).
 
         Where no plan keeps the clearance (a pursuer at speed that a change of plans above it has
         boxed in), one that keeps ``tolerance`` less is searched for, then ``2 tolerance`` less
-        (epsilon itself with the defaults), before the budget's fallback."""
+        (epsilon itself with the defaults), on a quarter of the budget each, before the budget's
+        fallback. A target whose own path comes within the clearance of a frozen one at segment ``m``,
+        after the pursuer could be there, cannot be followed past it by any plan: goals then keep the
+        clearance up to ``m`` (at least a lookahead; later scans replan) instead of spending the budget
+        on a goal that does not exist (:func:`blocked_at`)."""
         if not isinstance(frozen, FrozenIndex):
             frozen = FrozenIndex.of(np.asarray(frozen)[:, :, :2], until, pad=self.clearance)
+        budget = self.budget if budget is None else budget
+        end = max(blocked_at(start, target, frozen, self), self.lookahead)
+        spent = 0
         for clearance in self.clearance - self.tolerance * np.arange(3 if self.tolerance > 0 else 1):
-            paths, found = lattice.search(start, target, frozen, clearance=clearance,
-                                          u_max=self.u_max, h=self.h, length=self.length, budget=self.budget,
-                                          weight=self.weight, cell=self.cell)
+            paths, found, expanded = lattice.search(start, target, frozen, clearance=clearance, u_max=self.u_max,
+                                                    h=self.h, length=self.length, budget=max(budget, 1),
+                                                    weight=self.weight, cell=self.cell, end=end)
+            spent, budget = spent + expanded, budget // 4
             if found:
                 break
-        return paths, found
+        return paths, found, spent
+
+
+def blocked_at(start: np.ndarray, target: np.ndarray, frozen: FrozenIndex, search: Search) -> int:
+    """The first segment, from the earliest arrival (the closed-form time to capture (13)-(14) from
+    ``start`` (N, 4)) on, at which the path of a ``target`` (N, 4) (moving at constant velocity) comes
+    within the clearance of a binding ``frozen`` path; ``search.length - 1`` if none does. A plan that
+    rests on its target cannot keep the clearance past it; a conflict before the pursuer can be there
+    (one that leaves the target as it comes) does not count."""
+    steps = search.h * np.arange(search.length)
+    arrive = np.floor(time_to_capture(start[:, :2] - target[:, :2], start[:, 2:] - target[:, 2:], search.u_max)
+                      / search.h).astype(int)
+    hits = [lattice.conflict(g[:2] + steps[:, None] * g[2:], frozen, search.clearance, first=first)
+            for g, first in zip(np.asarray(target), arrive) if first < search.length - 1]
+    return min([hit for hit in hits if hit is not None], default=search.length - 1)
 
 
 def cell_size(paths: np.ndarray, clearance: float) -> float:
@@ -269,6 +294,7 @@ class SequentialPlanner:
         for i in range(count):  # rows 0 .. P - 1 the braking paths, P .. 2 P - 1 the plans as they are fixed
             frozen.freeze(i, brakes[i, :, :2], search.lookahead)
         above = np.zeros(2 * count, dtype=np.int64)  # the plans fixed so far, without the braking paths
+        left = search.scan_budget
         for i in order:
             frozen.release(i)
             if lattice.conflict(paths[i], frozen, search.clearance) is None:
@@ -276,7 +302,9 @@ class SequentialPlanner:
             elif kept[i] and lattice.conflict(previous[i], frozen, search.kept_clearance, until=above) is None:
                 paths[i] = previous[i]  # those ranked below planned around it: no braking obligation
             else:
-                paths[i] = search.joint(paths[i, None, 0], references.target[i, None], frozen)[0][0]
+                budget = max(min(search.budget, left), search.budget // 16)
+                plan, _, spent = search.joint(paths[i, None, 0], references.target[i, None], frozen, budget=budget)
+                paths[i], left = plan[0], left - spent
             frozen.freeze(count + i, paths[i, :, :2], length)
             above[count + i] = length
         self._order, self._track_id, self._paths = order, references.track_id.copy(), (float(t), paths.copy())
@@ -289,4 +317,4 @@ def search_from_config(config) -> Search:
     return Search(h=plan.step_s, horizon=max(1, round(plan.horizon_s / plan.step_s)),
                   lookahead=plan.lookahead_steps,
                   clearance=config.pursuers.safe_distance + plan.margin, u_max=config.pursuers.u_max,
-                  budget=plan.budget, weight=plan.weight, cell=plan.cell_m, tolerance=plan.margin / 2)
+                  budget=plan.budget, scan_budget=plan.scan_budget, weight=plan.weight, cell=plan.cell_m, tolerance=plan.margin / 2)
