@@ -26,18 +26,18 @@ OUT = ROOT / "mutation"
 GAME_TESTS = ["tests/sim/test_game.py", "--deselect",
               "tests/sim/test_game.py::test_results_are_bit_identical_to_the_recorded_games"]
 
-#: name -> (files to mutate, the tests that cover them, the mutant names to run: a glob or None for all)
-MODULES: dict[str, tuple[list[str], list[str], str | None]] = {
-    "control": (["src/pegsn/control/*"], ["tests/control"], None),
-    "assignment": (["src/pegsn/assignment/*"], ["tests/assignment"], None),
-    "tracking.metrics": (["src/pegsn/tracking/metrics.py"], ["tests/tracking/test_metrics.py"], None),
+#: name -> (files to mutate, the tests that cover them, the mutant names to run: globs, or none for all)
+MODULES: dict[str, tuple[list[str], list[str], list[str]]] = {
+    "control": (["src/pegsn/control/*"], ["tests/control"], []),
+    "assignment": (["src/pegsn/assignment/*"], ["tests/assignment"], []),
+    "tracking.metrics": (["src/pegsn/tracking/metrics.py"], ["tests/tracking/test_metrics.py"], []),
     "network.transport": (["src/pegsn/network/transport.py"],
-                          ["tests/network/test_transport.py", "tests/network/test_sensor_network.py"], None),
+                          ["tests/network/test_transport.py", "tests/network/test_sensor_network.py"], []),
     "network.sensing": (["src/pegsn/network/sensing.py"],
-                        ["tests/network/test_sensing.py", "tests/network/test_fusion.py"], None),
-    "capture rule": (["src/pegsn/sim/game.py"], GAME_TESTS, "pegsn.sim.game.x*captures_at*"),
-    "safety counter": (["src/pegsn/sim/game.py"], GAME_TESTS, "pegsn.sim.game.x*SafetyCounter*"),
-    "tracking.mcmcda": (["src/pegsn/tracking/mcmcda/*"], ["tests/tracking/test_mcmcda.py"], None),
+                        ["tests/network/test_sensing.py", "tests/network/test_fusion.py"], []),
+    "capture rule": (["src/pegsn/sim/game.py"], GAME_TESTS,
+                     ["pegsn.sim.game.x*captures_at*", "pegsn.sim.game.x*SafetyCounter*"]),
+    "tracking.mcmcda": (["src/pegsn/tracking/mcmcda/*"], ["tests/tracking/test_mcmcda.py"], []),
 }
 
 
@@ -60,13 +60,13 @@ def run_module(name: str) -> dict:
     (work / "pyproject.toml").write_text((ROOT / "pyproject.toml").read_text() + _config(only, tests))
     env = {**os.environ, "PYTHONPATH": str(work / "src")}
     mutmut = [sys.executable, "-m", "mutmut"]
-    subprocess.run([*mutmut, "run", *([names] if names else [])], cwd=work, env=env, check=False,
-                   stdout=subprocess.DEVNULL)
+    with open(work / "run.log", "w") as log:
+        subprocess.run([*mutmut, "run", *names], cwd=work, env=env, check=False, stdout=log, stderr=log)
     listing = subprocess.run([*mutmut, "results", "--all", "true"], cwd=work, env=env, capture_output=True,
                              text=True, check=False).stdout
     status = dict(re.findall(r"^\s*(\S+): (\w[\w ]*)$", listing, flags=re.M))
     if names:
-        pattern = re.compile(names.replace(".", r"\.").replace("*", ".*"))
+        pattern = re.compile("|".join(glob.replace(".", r"\.").replace("*", ".*") for glob in names))
         status = {key: value for key, value in status.items() if pattern.fullmatch(key)}
     counts: dict[str, int] = {}
     for value in status.values():

@@ -97,6 +97,13 @@ def test_the_radius_is_exactly_capture_radius(dp, caught):
     assert got == ([(0, 0)] if caught else [])
 
 
+def test_the_velocity_condition_is_on_the_relative_velocity():
+    """Both moving at 0.4 m/s side by side: relative speed 0, captured; their speeds summed would be
+    0.8 m/s (killed mutant, mutmut: ``p_v + e_v`` for ``p_v - e_v``)."""
+    pursuer = np.array([_at((0.0, 0.0), (0.4, 0.0))])
+    assert captures_at(pursuer, np.array([_at((1.0, 0.0), (0.4, 0.0))]), radius=2.0, speed=0.5) == [(0, 0)]
+
+
 def test_one_pursuer_collects_at_most_one_evader_per_step_the_nearest():
     pursuer = np.array([_at((10.0, 10.0))])
     evaders = np.array([_at((11.5, 10.0)), _at((10.0, 10.4)), _at((9.0, 9.0))])  # all three qualify
@@ -136,6 +143,19 @@ def test_a_collision_is_counted_once_per_entry_into_the_safe_ball():
         counter.step(_positions((0.0, 0.0), (gap, 0.0), far))
     assert counter.collisions == 2
     assert counter.min_separation == pytest.approx(0.3)
+
+
+def test_a_pair_that_comes_exactly_to_epsilon_is_not_a_collision_and_velocities_do_not_count():
+    """Separation is |p_i - p_j| in the plane only: a pair 0.9 m apart with velocities 3 m/s apart is
+    inside, one at exactly epsilon is not (killed mutants, mutmut: ``<=`` for ``<``, and the distance
+    taken over position and velocity columns)."""
+    counter = SafetyCounter(2, safe_distance=1.0)
+    counter.step(np.array([[0.0, 0.0, 0.0, 0.0], [3.0, 0.0, 0.0, 0.0]]))
+    counter.step(np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]))
+    counter.step(np.array([[0.0, 0.0, 0.0, 0.0], [3.0, 0.0, 0.0, 0.0]]))
+    assert counter.collisions == 0 and counter.min_separation == 1.0
+    counter.step(np.array([[0.0, 0.0, 3.0, 0.0], [0.9, 0.0, 0.0, 0.0]]))
+    assert counter.collisions == 1 and counter.min_separation == pytest.approx(0.9)
 
 
 def test_collisions_of_different_pairs_count_separately_even_when_simultaneous():
