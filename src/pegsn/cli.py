@@ -10,10 +10,32 @@ from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+import pegsn
 from pegsn import config as configuration
 from pegsn import output
 from pegsn.errors import PegsnError
-from pegsn.progress import scan_progress, stderr
+from pegsn.progress import announce_compilation, scan_progress, stderr
+
+DESCRIPTION = """\
+Pursuit-evasion games with sensor networks: a sensor network reports noisy, delayed
+detections of moving evaders to a base station that tracks them (MCMCDA), assigns
+pursuers (bottleneck assignment) and plans their paths; each pursuer follows its plan
+with a decentralized MPC and captures with a robust minimum-time law. After Schenato,
+Oh, Sastry and Bose, "Swarm Coordination for Pursuit Evasion Games using Sensor
+Networks", ICRA 2005."""
+
+EPILOG = """\
+examples:
+  pegsn run                                  play the paper's default game, results in runs/
+  pegsn run --seed 3 --set pursuers.count=8  change a setting (pegsn config lists them all)
+  pegsn run SCENARIO.toml --animate game.gif a scenario file (pegsn examples lists the shipped ones)
+  pegsn figure fig6                          reproduce one of the paper's figures
+  pegsn sweep SWEEP.toml && pegsn report runs/sweeps/NAME/results.parquet
+                                             Monte Carlo over seeds and settings, then its statistics
+
+Each command writes its results into a folder it names when done (--out to choose it);
+`pegsn COMMAND --help` for a command's options."""
+
 
 def _out(given: str | None, default: Path) -> Path:
     """The ``--out`` folder as given (checked now, so even an empty name is refused), or the default."""
@@ -148,6 +170,54 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_config(args: argparse.Namespace) -> int:
+    """List every configuration key with its type, default, bound and description."""
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    from pegsn import schema
+
+    listed = schema.keys()
+    if args.markdown:
+        print(schema.markdown(listed), end="")
+        return 0
+    table = Table(*schema.HEADER, title="configuration keys (--set section.key=value, or a TOML file)")
+    for key in listed:
+        table.add_row(*(escape(cell) for cell in (key.name, key.type, key.default, key.bound, key.description)))
+    Console().print(table)
+    return 0
+
+
+def cmd_examples(args: argparse.Namespace) -> int:
+    """Print the paths of the scenario and sweep files shipped with the package, one a line."""
+    root = Path(pegsn.__file__).parent / "examples"
+    for path in sorted(root.glob("*/*.toml")):
+        print(path)
+    return 0
+
+
+TRACK_KEYS = """\
+the model is the configuration's; set it for your data with --set or CONFIG.toml:
+  sim.scan_period_s                   scan period, the reports' time grid [s] (1)
+  region.width, region.height         the surveyed region [m] (100)
+  network.p_d                         detection probability per scan (0.95)
+  tracking.mcmcda_false_alarm_rate    false alarms per scan over the region (network.false_alarm_rate)
+  tracking.measurement_noise_std      sqrt(R) [m] (network.r_s / 4)
+  tracking.accel_noise_std            sqrt(Q) of model (22) [m/s^2] (0.15)
+  tracking.mcmcda_v0_std              velocity prior of a new track per axis [m/s] (evaders.speed_max)
+  tracking.mcmcda_v_bar               largest speed of a track's neighbourhood [m/s]
+  tracking.mcmcda_birth_rate          new targets per scan over the region (0.05)
+  tracking.mcmcda_p_z                 per-scan probability that a track ends (0.01)
+  tracking.mcmcda_d_bar               longest gap between two reports of a track [scans] (3)
+  tracking.mcmcda_max_delay           scans by which 99% of reports arrive (the file's own)
+  tracking.mcmcda_lag                 scans after which an association is final (max_delay + d_bar)
+  tracking.mcmcda_window              scans in the sliding window (max(10, lag + d_bar + 1))
+example:
+  pegsn track reports.csv --set network.p_d=0.85 --set tracking.mcmcda_false_alarm_rate=6 --out tracks.csv
+"""
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     from pegsn.tracking.cli_track import cmd_track as track
 
@@ -174,8 +244,11 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
-    root = OneLineParser(prog="pegsn", description=__doc__)
-    commands = root.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    root = OneLineParser(prog="pegsn", description=DESCRIPTION, epilog=EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    root.add_argument("--version", action="version", version=f"pegsn {pegsn.__version__}")
+    commands = root.add_subparsers(dest="command", required=True, parser_class=OneLineParser, title="commands",
+                                   metavar="COMMAND")
     run_parser = commands.add_parser("run", help="play one game")
     _configuration_arguments(run_parser)
     run_parser.add_argument("--seed", type=int, help="the game's seed (sim.seed)")
@@ -215,18 +288,36 @@ def parser() -> argparse.ArgumentParser:
     avoidance_parser.add_argument("--seeds", type=int, default=20, help="seeds per mode (default 20)")
     avoidance_parser.add_argument("--out", help="output folder (default runs/avoidance-SCENARIO)")
     avoidance_parser.set_defaults(handler=cmd_avoidance)
-    track_parser = commands.add_parser("track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]")
+    config_parser = commands.add_parser("config", help="list every configuration key: type, default, bound, "
+                                        "description")
+    config_parser.add_argument("--markdown", action="store_true", help="as the Markdown table of the README")
+    config_parser.set_defaults(handler=cmd_config)
+    examples_parser = commands.add_parser("examples", help="list the shipped scenario and sweep files")
+    examples_parser.set_defaults(handler=cmd_examples)
+    track_parser = commands.add_parser(
+        "track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=TRACK_KEYS)
     track_parser.add_argument("reports", help="CSV with a header t,x,y and optionally t_sensed, in arrival order")
     _configuration_arguments(track_parser)
     track_parser.add_argument("--out", required=True, help="output CSV, one row per track and scan")
     track_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    track_parser.add_argument(
+        "--mode", choices=["offline", "online"], default="offline",
+        help="offline (default): the whole file at once, each report at its sensing scan, the window never past "
+        "the last sensing scan; online: what the game's base station publishes scan by scan, reports as they arrive")
     track_parser.set_defaults(handler=cmd_track)
     return root
+
+
+#: The commands that play games, and so compile the kernels on an installation's first run.
+PLAYING = ("run", "figure", "sweep", "avoidance", "track")
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
+    if args.command in PLAYING:
+        announce_compilation()
     try:
         return handler(args)
     except PegsnError as error:
