@@ -93,6 +93,7 @@ def test_two_corners_vertices_and_a_dense_grid_give_the_same_worst_case(dt, w, z
     rng = np.random.default_rng(0)
     e, v = rng.uniform(-10, 10, 600), rng.uniform(-2, 2, 600)
     out = corner_claim(e, v, 0.5, dt=dt, w=w, z=z, n=n, grid=9)
+    assert out["corners"].shape == (600, 11) and np.isfinite(out["grid"]).all()  # NaN would compare equal
     np.testing.assert_allclose(out["vertices"], out["grid"], rtol=1e-12)  # quasi-convexity
     np.testing.assert_allclose(out["corners"], out["vertices"], rtol=1e-12)  # the paper's claim
     assert out["same_input"].all()

@@ -69,3 +69,16 @@ def test_transport_arrival_times_are_whole_delays_after_sensing():
     assert t_arrival.shape == (delivered.sum(),)
     steps = (t_arrival - 7.0) / 0.5
     assert np.all(steps >= 0) and np.allclose(steps, np.round(steps)) and steps.max() > 0
+
+
+def test_a_delay_lasts_delay_step_s_and_delays_are_counted_in_integers():
+    """Arrival = sensing + d * delay_step_s, with d's mean that of eq. (1) (within 5 standard errors);
+    killed mutants (mutmut): ``d / delay_step_s`` (the mean then 16 times too large at 0.25 s) and the
+    delay count built as floats."""
+    k = np.full(SAMPLES, 3)
+    rng = np.random.default_rng(4)
+    delivered, t_arrival = transport(np.zeros(SAMPLES), k, rng, p_te=0.0, p_de=0.3, delay_step_s=0.25)
+    assert delivered.all()
+    mean, sd = float(delay_mean(3, 0.3)), float(np.sqrt(delay_variance(3, 0.3)))
+    assert abs(t_arrival.mean() / 0.25 - mean) < 5 * sd / np.sqrt(SAMPLES)
+    assert sample_delays(k[:10], 0.3, rng).dtype == np.int64
