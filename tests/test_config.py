@@ -101,8 +101,10 @@ def test_integers_are_taken_for_floats_and_obstacle_arrays_for_triples():
 
 
 def _numeric_fields():
-    for section, info in config.Config.model_fields.items():
-        for name, field in info.annotation.model_fields.items():
+    """Every numeric key of every section, the keys of each method's own model included."""
+    for section in config.Config.model_fields:
+        fields = {name: field for model in config.section_models(section) for name, field in model.model_fields.items()}
+        for name, field in fields.items():
             if {int, float} & {field.annotation, *typing.get_args(field.annotation)}:
                 yield f"{section}.{name}", field
 
@@ -188,6 +190,8 @@ def test_config_toml_records_every_key_and_round_trips_to_an_identical_config():
     assert config.build(tomllib.loads(text), []) == original
     for key in schema.keys():  # set keys as assignments, unset ones (None) as commented lines
         section, name = key.name.rsplit(".", 1)
+        if name not in type(getattr(original, section)).model_fields:
+            continue  # a key of another method of the layer (schema.keys lists every registered method's)
         assert f"\n{name} = " in text or f"\n# {name} = " in text, key.name
     assert "# thrust_max = ..." in text and "\nmean_lifetime_s = 80" in text
 
