@@ -105,17 +105,24 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from pegsn.experiments.sweep import load_sweep, run_sweep
+    from pegsn.experiments.sweep import EXIT_FAILED_GAMES, GAME_TIMEOUT_S, load_sweep, run_sweep
 
     sweep = load_sweep(args.sweep, force=args.force)
     out = _out(args.out, Path("runs") / "sweeps" / Path(args.sweep).stem)
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                        progress=not args.quiet)
+                        progress=not args.quiet, game_timeout_s=args.game_timeout or GAME_TIMEOUT_S, dashboard=args.dashboard)
+    if outcome.dashboard:
+        stderr.print(f"dashboard (while the sweep ran): {outcome.dashboard}", markup=False)
+    if outcome.retried:
+        stderr.print(f"retried {len(outcome.retried)} failed games: "
+                     + ", ".join(f"point {point} seed {seed}" for point, seed in outcome.retried[:10])
+                     + (" ..." if len(outcome.retried) > 10 else ""), markup=False, soft_wrap=True)
     for line in outcome.errors[:5]:
         stderr.print(f"failed: {line}", markup=False)
     stderr.print(f"{outcome.played} games played ({outcome.failed} failed), {outcome.skipped} already done, "
-                 f"in {outcome.wall_time_s:.1f} s on {outcome.workers} workers; rows in {outcome.results}")
-    return 0
+                 f"in {outcome.wall_time_s:.1f} s on {outcome.workers} workers; rows in {outcome.results}",
+                 markup=False, soft_wrap=True)
+    return EXIT_FAILED_GAMES if outcome.failed else 0
 
 
 def cmd_avoidance(args: argparse.Namespace) -> int:
@@ -197,6 +204,27 @@ def cmd_examples(args: argparse.Namespace) -> int:
     return 0
 
 
+TRACK_KEYS = """\
+the model is the configuration's; set it for your data with --set or CONFIG.toml:
+  sim.scan_period_s                   scan period, the reports' time grid [s] (1)
+  region.width, region.height         the surveyed region [m] (100)
+  network.p_d                         detection probability per scan (0.95)
+  tracking.mcmcda_false_alarm_rate    false alarms per scan over the region (network.false_alarm_rate)
+  tracking.measurement_noise_std      sqrt(R) [m] (network.r_s / 4)
+  tracking.accel_noise_std            sqrt(Q) of model (22) [m/s^2] (0.15)
+  tracking.mcmcda_v0_std              velocity prior of a new track per axis [m/s] (evaders.speed_max)
+  tracking.mcmcda_v_bar               largest speed of a track's neighbourhood [m/s]
+  tracking.mcmcda_birth_rate          new targets per scan over the region (0.05)
+  tracking.mcmcda_p_z                 per-scan probability that a track ends (0.01)
+  tracking.mcmcda_d_bar               longest gap between two reports of a track [scans] (3)
+  tracking.mcmcda_max_delay           scans by which 99% of reports arrive (the file's own)
+  tracking.mcmcda_lag                 scans after which an association is final (max_delay + d_bar)
+  tracking.mcmcda_window              scans in the sliding window (max(10, lag + d_bar + 1))
+example:
+  pegsn track reports.csv --set network.p_d=0.85 --set tracking.mcmcda_false_alarm_rate=6 --out tracks.csv
+"""
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     from pegsn.tracking.cli_track import cmd_track as track
 
@@ -244,13 +272,20 @@ def parser() -> argparse.ArgumentParser:
     figure_parser.add_argument("--out", help="output folder (default runs/NAME)")
     figure_parser.add_argument("--seed", type=int, default=0)
     figure_parser.set_defaults(handler=cmd_figure)
-    sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask")
+    sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask "
+                                       "(exit status 3 when any game failed)")
     sweep_parser.add_argument("sweep", help="sweep TOML file (base config, grid or points, seeds)")
     sweep_parser.add_argument("--workers", type=int, help="local worker processes (default: one per CPU)")
     sweep_parser.add_argument("--scheduler", metavar="ADDRESS",
                               help="an existing Dask scheduler, e.g. tcp://host:8786")
     sweep_parser.add_argument("--out", help="output folder (default runs/sweeps/<sweep file name>)")
-    sweep_parser.add_argument("--resume", action="store_true", help="skip the games already in the results")
+    sweep_parser.add_argument("--resume", action="store_true",
+                              help="play the games not yet in the results and retry the failed ones "
+                              "(refused if the sweep file changed, but for more seeds)")
+    sweep_parser.add_argument("--game-timeout", type=float, metavar="SECONDS",
+                              help="stop a game after this much wall time and record it as failed (default 600)")
+    sweep_parser.add_argument("--dashboard", action="store_true",
+                              help="run the local cluster's Dask dashboard, on 127.0.0.1 only (default: off)")
     sweep_parser.add_argument("--quiet", action="store_true", help="no progress bar")
     _force_argument(sweep_parser)
     sweep_parser.set_defaults(handler=cmd_sweep)
@@ -273,11 +308,17 @@ def parser() -> argparse.ArgumentParser:
     config_parser.set_defaults(handler=cmd_config)
     examples_parser = commands.add_parser("examples", help="list the shipped scenario and sweep files")
     examples_parser.set_defaults(handler=cmd_examples)
-    track_parser = commands.add_parser("track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]")
+    track_parser = commands.add_parser(
+        "track", help="run the tracker alone on a CSV of reports t,x,y[,t_sensed]",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=TRACK_KEYS)
     track_parser.add_argument("reports", help="CSV with a header t,x,y and optionally t_sensed, in arrival order")
     _configuration_arguments(track_parser)
     track_parser.add_argument("--out", required=True, help="output CSV, one row per track and scan")
     track_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    track_parser.add_argument(
+        "--mode", choices=["offline", "online"], default="offline",
+        help="offline (default): the whole file at once, each report at its sensing scan, the window never past "
+        "the last sensing scan; online: what the game's base station publishes scan by scan, reports as they arrive")
     track_parser.set_defaults(handler=cmd_track)
     return root
 
