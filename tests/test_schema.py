@@ -11,7 +11,9 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def test_every_key_is_listed_with_its_type_default_bound_and_a_description():
     listed = {key.name: key for key in schema.keys()}
     dumped = config.load().model_dump(mode="json")
-    assert set(listed) == {f"{section}.{name}" for section, values in dumped.items() for name in values}
+    configured = {f"{section}.{name}" for section, values in dumped.items() for name in values}
+    assert set(listed) - configured == {"tracking.overlap"}  # the keys of the other registered methods
+    assert configured <= set(listed)
     assert listed["network.p_d"].bound == ">= 0.0, <= 1.0" and listed["network.p_d"].default == "0.95"
     lifetime = listed["evaders.mean_lifetime_s"]
     assert lifetime.type == "float or unset" and lifetime.default == "unset"
