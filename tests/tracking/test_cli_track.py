@@ -7,7 +7,7 @@ import pytest
 
 from pegsn.cli import main
 from pegsn.network.base import Reports
-from pegsn.tracking.cli_track import COLUMNS, read_reports
+from pegsn.tracking.csv_io import COLUMNS, read_reports
 
 
 def _write(path, rows, header="t,x,y,t_sensed"):

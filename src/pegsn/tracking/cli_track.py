@@ -18,56 +18,21 @@ confirmed tracks as they were reported scan by scan.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 
+from pegsn import output
 from pegsn.config import Config
 from pegsn.errors import PegsnError
 from pegsn.network.base import Reports
 from pegsn.tracking import make_tracker
 from pegsn.tracking.mcmcda import filter_track
+from pegsn.tracking.csv_io import read_reports, write_tracks
 from pegsn.tracking.online import MCMCDATracker
 
-COLUMNS = ["t", "track_id", "x", "y", "vx", "vy", "P_xx", "P_xy", "P_yy", "P_vxvx", "P_vyvy", "P_xvx", "P_yvy"]
-
-
-def read_reports(path: Path) -> Reports:
-    """Reports from a CSV file; a bad row raises PegsnError naming its line number."""
-    try:
-        text = Path(path).read_text()
-    except OSError as error:
-        raise PegsnError(f"{path}: cannot read the reports ({error.strerror})") from None
-    rows = list(csv.reader(text.splitlines()))
-    if not rows:
-        raise PegsnError(f"{path}: empty file; expected a header t,x,y[,t_sensed]")
-    header = [h.strip() for h in rows[0]]
-    if not {"t", "x", "y"} <= set(header) or not set(header) <= {"t", "x", "y", "t_sensed"}:
-        raise PegsnError(f"{path}:1: header must name t,x,y and optionally t_sensed, got {','.join(header)}")
-    col = {name: header.index(name) for name in header}
-    values = []
-    for line, row in enumerate(rows[1:], start=2):
-        if not row or all(not cell.strip() for cell in row):
-            continue
-        if len(row) != len(header):
-            raise PegsnError(f"{path}:{line}: expected {len(header)} values, got {len(row)}")
-        try:
-            t, x, y = (float(row[col[k]]) for k in ("t", "x", "y"))
-            t_sensed = float(row[col["t_sensed"]]) if "t_sensed" in col else t
-        except ValueError:
-            raise PegsnError(f"{path}:{line}: values must be numbers, got {','.join(row)}") from None
-        if not all(math.isfinite(v) for v in (t, x, y, t_sensed)):
-            raise PegsnError(f"{path}:{line}: values must be finite numbers")
-        if t_sensed > t + 1e-9:
-            raise PegsnError(f"{path}:{line}: t_sensed must be <= t (sensed before it arrived)")
-        if values and t < values[-1][0] - 1e-9:
-            raise PegsnError(f"{path}:{line}: rows must come in arrival order (t not decreasing)")
-        values.append((t, x, y, t_sensed))
-    data = np.array(values, dtype=float).reshape(-1, 4)
-    return Reports(position=data[:, 1:3], t_sensed=data[:, 3], t_arrival=data[:, 0])
 
 
 def cmd_track(args) -> int:
@@ -76,13 +41,14 @@ def cmd_track(args) -> int:
     from pegsn.progress import scan_progress, stderr
 
     config = load(args.config, args.set)
+    output.check_file(args.out, inputs=[Path(args.reports)])
     reports = read_reports(Path(args.reports))
     mode = getattr(args, "mode", "offline")
     times = reports.t_sensed if mode == "offline" else reports.t_arrival
     span = float(times.max()) if len(reports) else 0.0
     with scan_progress(span, quiet=args.quiet) as on_scan:
         rows = track_reports(config, reports, on_scan, mode=mode)
-    write_tracks(rows, Path(args.out))
+    write_tracks(rows, Path(args.out), inputs=(Path(args.reports),))
     stderr.print(f"{len({int(r[1]) for r in rows})} tracks, {len(rows)} rows written to {args.out}")
     return 0
 
@@ -147,20 +113,3 @@ def _final_rows(tracker: MCMCDATracker) -> list[list[float]]:
 
 def _row(t: float, track_id: int, x: np.ndarray, P: np.ndarray) -> list[float]:
     return [t, track_id, *x, P[0, 0], P[0, 1], P[1, 1], P[2, 2], P[3, 3], P[0, 2], P[1, 3]]
-
-
-def write_tracks(rows: list[list[float]], out: Path) -> None:
-    """Write the rows to ``out`` through a temporary file, so nothing is half-written."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    scratch = out.with_name(f".{out.name}.partial")
-    try:
-        with scratch.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(COLUMNS)
-            for r in rows:
-                writer.writerow([f"{r[0]:g}", int(r[1])] + [repr(float(v)) for v in r[2:]])
-        scratch.replace(out)
-    except OSError as error:
-        scratch.unlink(missing_ok=True)
-        raise PegsnError(f"--out {out}: cannot write the tracks ({error.strerror})") from None
