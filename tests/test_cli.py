@@ -1,6 +1,8 @@
 """`pegsn run`: output folder, JSON, determinism, and one-line errors with exit status 2."""
 
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -21,6 +23,18 @@ def test_run_writes_summary_config_and_picture(tmp_path, capsys):
     assert (out / "game.png").read_bytes()[:4] == b"\x89PNG"
     assert (out / "replay.html").exists() and "game.png" in (out / "report.md").read_text()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["game"]
+
+
+def test_no_plot_draws_nothing_and_imports_no_matplotlib(tmp_path):
+    """In a fresh interpreter (this one may have imported matplotlib already)."""
+    code = ("import sys; from pegsn.cli import main; "
+            f"main(['run', *{FAST!r}, '--no-plot', '--json', '--out', {str(tmp_path / 'game')!r}]); "
+            "sys.exit(10 if 'matplotlib' in sys.modules else 0)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["evaders"] == 2
+    files = sorted(p.name for p in (tmp_path / "game").iterdir() if not p.name.startswith("."))
+    assert files == ["config.toml", "replay.html", "report.md", "summary.json"]
 
 
 def test_an_animation_path_with_a_folder_is_written_there_and_listed(tmp_path, capsys):

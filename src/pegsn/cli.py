@@ -45,13 +45,12 @@ def _out(given: str | None, default: Path) -> Path:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from pegsn.sim import run
-    from pegsn.viz.animate import animate_game, movie_writer
-    from pegsn.viz.plot import plot_game
     from pegsn.viz.replay import write_replay
     from pegsn.viz.report import write_report
 
     config = configuration.load(args.config, args.set, args.seed, force=args.force)
-    if args.animate:
+    if args.animate:  # matplotlib is imported only where something is drawn
+        from pegsn.viz.animate import animate_game, movie_writer
         movie_writer(args.animate)
     out = _out(args.out, Path("runs") / f"seed{config.sim.seed}-{config.digest()[:8]}")
     # A bare file name goes into the output folder; a path with a folder goes where it says.
@@ -67,8 +66,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         summary = result.summary()
         (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (folder / "config.toml").write_text(config.to_toml())
-        files = [plot_game(result, folder / "game.png", **extent).name,
-                 write_replay(result, folder / "replay.html", **extent).name]
+        files = [write_replay(result, folder / "replay.html", **extent).name]
+        if not args.no_plot:
+            from pegsn.viz.plot import plot_game
+            files.insert(0, plot_game(result, folder / "game.png", **extent).name)
         if movie is not None and not beside:
             files.append(animate_game(result, folder / movie.name, **extent).name)
         write_report(summary, config, folder, files)
@@ -263,6 +264,8 @@ def parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--out", help="output folder (default runs/seed<N>-<config hash>)")
     run_parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    run_parser.add_argument("--no-plot", action="store_true",
+                            help="no game.png (nor the matplotlib import): the command's time is the game's")
     _force_argument(run_parser)
     run_parser.add_argument("--animate", nargs="?", const="game.gif", metavar="FILE",
                             help="also write an animation (.gif, or .mp4 with ffmpeg): a bare name goes into "
