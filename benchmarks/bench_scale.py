@@ -1,0 +1,134 @@
+"""Big swarms: wall time per simulated second against N pursuers and N evaders at constant density.
+
+The scaling of issue 14: region side ``100 sqrt(N / 5)`` m, ``400 N / 5`` nodes, ``max(4, round(sqrt(N /
+4))^2)`` supernodes (4 at the default game, 16 at 50, 25 at 100, 49 at 200), ``sim.duration_s = 150``
+(a game ends earlier once every evader is caught). Per game: wall time, simulated time, their ratio,
+captures, pairs closer than epsilon (collisions) and the smallest separation, and the wall time of each
+layer (network scan, tracking, assignment, planning, following; the rest is the loop's bookkeeping:
+physics, capture test, recording). Then the exponent ``b`` of ``wall / simulated ~ N^b`` fitted by
+least squares in log-log over every game, and the safety at scale over ``--safety-seeds`` seeds at the
+``--safety-sizes``. The machine's load average is printed beside each game: other processes share
+the cores, so the absolute times are noisy; the exponent and the shares are ratios within one run.
+
+    .venv/bin/python benchmarks/bench_scale.py [--sizes 5 10 20 50 100 200] [--seeds 2]
+        [--safety-sizes 50 100] [--safety-seeds 5] [--set tracking.method=mcmcda] [--out scale.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import time
+
+import numpy as np
+
+from pegsn import config as configuration
+from pegsn.sim.game import Game
+
+LAYERS = ("network", "tracking", "assignment", "planning", "following")
+
+
+def scaled(n: int, extra: list[str] = ()) -> list[str]:
+    """The overrides of the N v N game at the default game's density."""
+    side = 100 * math.sqrt(n / 5)
+    return [f"evaders.count={n}", f"pursuers.count={n}", f"region.width={side:.6g}", f"region.height={side:.6g}",
+            f"network.n_nodes={400 * n // 5}", f"network.n_supernodes={max(4, round(math.sqrt(n / 4)) ** 2)}",
+            "sim.duration_s=150", *extra]
+
+
+class Timer:
+    """Wraps callables so that the seconds spent in them add up per layer (nested calls subtracted from
+    the outer layer, so the shares add up to the game's wall time)."""
+
+    def __init__(self) -> None:
+        self.seconds = dict.fromkeys(LAYERS, 0.0)
+        self._stack: list[str] = []
+
+    def wrap(self, layer: str, call):
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            self._stack.append(layer)
+            try:
+                return call(*args, **kwargs)
+            finally:
+                spent = time.perf_counter() - start
+                self._stack.pop()
+                self.seconds[layer] += spent
+                if self._stack:
+                    self.seconds[self._stack[-1]] -= spent
+        return timed
+
+
+def play(n: int, seed: int, extra: list[str]) -> dict:
+    """One N v N game with its layers timed."""
+    config = configuration.load(overrides=scaled(n, extra), seed=seed, force=True)
+    load = os.getloadavg()[0]
+    start = time.perf_counter()
+    game = Game(config)
+    timer = Timer()
+    station = game.station
+    object.__setattr__(game.network, "scan", timer.wrap("network", game.network.scan))
+    station.update = timer.wrap("assignment", station.update)
+    station.tracker.update = timer.wrap("tracking", station.tracker.update)
+    station.planner.plan = timer.wrap("planning", station.planner.plan)
+    game.follower.control = timer.wrap("following", game.follower.control)
+    while not game.done:
+        game.step()
+    result = game.result()
+    wall = time.perf_counter() - start
+    timer.seconds["bookkeeping"] = wall - sum(timer.seconds.values())
+    return {"n": n, "seed": seed, "nodes": config.network.n_nodes, "load_1min": round(load, 1),
+            "wall_s": round(wall, 3), "simulated_s": result.duration_s,
+            "wall_per_simulated_s": round(wall / result.duration_s, 5),
+            "real_time_factor": round(result.duration_s / wall, 2),
+            "captured": len(result.captures), "evaders": result.evaders, "collisions": result.collisions,
+            "min_separation": round(float(result.min_separation), 3),
+            "share": {layer: round(s / wall, 3) for layer, s in timer.seconds.items()}}
+
+
+def exponent(games: list[dict]) -> float:
+    """b of wall / simulated ~ N^b, least squares in log-log."""
+    x = np.log([g["n"] for g in games])
+    y = np.log([g["wall_per_simulated_s"] for g in games])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="*", default=[5, 10, 20, 50, 100, 200])
+    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--safety-sizes", type=int, nargs="*", default=[50, 100])
+    parser.add_argument("--safety-seeds", type=int, default=5)
+    parser.add_argument("--set", action="append", default=[], help="section.key=value for every game")
+    parser.add_argument("--out", help="also write the JSON here")
+    args = parser.parse_args()
+    games = []
+    for n in args.sizes:
+        for seed in range(args.seeds):
+            games.append(play(n, seed, args.set))
+            print(json.dumps(games[-1]), flush=True)
+    safety = {}
+    for n in args.safety_sizes:
+        rows = [g for g in games if g["n"] == n][: args.safety_seeds]
+        for seed in range(len(rows), args.safety_seeds):
+            rows.append(play(n, seed, args.set))
+            print(json.dumps(rows[-1]), flush=True)
+        safety[n] = {"games": len(rows), "collisions": sum(g["collisions"] for g in rows),
+                     "min_separation": min(g["min_separation"] for g in rows),
+                     "capture_rate": [round(g["captured"] / max(g["evaders"], 1), 3) for g in rows],
+                     "real_time_factor": [g["real_time_factor"] for g in rows]}
+    report = {"machine": platform.processor() or platform.machine(), "cores": os.cpu_count(), "set": args.set,
+              "games": games, "exponent": round(exponent(games), 3) if len({g["n"] for g in games}) > 1 else None,
+              "safety": safety}
+    text = json.dumps(report, indent=1)
+    print(text)
+    if args.out:
+        with open(args.out, "w") as out:
+            out.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
