@@ -101,8 +101,10 @@ def test_integers_are_taken_for_floats_and_obstacle_arrays_for_triples():
 
 
 def _numeric_fields():
-    for section, info in config.Config.model_fields.items():
-        for name, field in info.annotation.model_fields.items():
+    """Every numeric key of every section, the keys of each method's own model included."""
+    for section in config.Config.model_fields:
+        fields = {name: field for model in config.section_models(section) for name, field in model.model_fields.items()}
+        for name, field in fields.items():
             if {int, float} & {field.annotation, *typing.get_args(field.annotation)}:
                 yield f"{section}.{name}", field
 
@@ -151,10 +153,12 @@ def test_a_game_above_the_memory_or_work_cap_is_refused_unless_forced():
     with pytest.raises(PegsnError, match=r"^network\.n_nodes: .*GiB of memory.*--force"):
         config.load(overrides=big_network)
     assert config.load(overrides=big_network, force=True).network.n_nodes == 1_000_000
-    many = ["pursuers.count=200", "region.width=320", "region.height=320"]
+    many = ["pursuers.count=1000", "region.width=1000", "region.height=1000", "sim.duration_s=1000"]
     with pytest.raises(PegsnError, match=r"^pursuers\.count: .*units of work.*--force"):
         config.load(overrides=many)
-    # the README's 50 v 50 game stays under the caps
+    # 200 pursuers in a 320 m square (the planner's frozen paths indexed) and the README's 50 v 50 game
+    # stay under the caps
+    config.load(overrides=["pursuers.count=200", "region.width=320", "region.height=320"])
     config.load(overrides=["evaders.count=50", "pursuers.count=50", "region.width=320", "region.height=320",
                            "network.n_nodes=4096", "network.n_supernodes=16", "sim.duration_s=250"])
 
@@ -188,6 +192,8 @@ def test_config_toml_records_every_key_and_round_trips_to_an_identical_config():
     assert config.build(tomllib.loads(text), []) == original
     for key in schema.keys():  # set keys as assignments, unset ones (None) as commented lines
         section, name = key.name.rsplit(".", 1)
+        if name not in type(getattr(original, section)).model_fields:
+            continue  # a key of another method of the layer (schema.keys lists every registered method's)
         assert f"\n{name} = " in text or f"\n# {name} = " in text, key.name
     assert "# thrust_max = ..." in text and "\nmean_lifetime_s = 80" in text
 

@@ -1,9 +1,9 @@
 """Pursuer-to-evader assignment on a time-to-capture matrix (paper section V.B, eq. 20).
 
 Every assigner maps a (P, E) cost matrix to ``(rows, cols)`` exactly like
-``scipy.optimize.linear_sum_assignment`` (:mod:`pegsn.assignment.base`). ``ASSIGNERS`` maps the
-configuration's ``assignment.method`` names to them; ``CRITERIA`` names the matrix each one
-reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
+``scipy.optimize.linear_sum_assignment`` (:mod:`pegsn.assignment.base`). They are registered by
+the configuration's ``assignment.method`` names in :mod:`pegsn.registry`; :func:`criterion` names
+the matrix each one reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
 
 * ``greedy``: the paper's heuristic; repeatedly take the smallest remaining entry.
 * ``bottleneck``: the exact linear bottleneck assignment (20), the fast threshold solver's own.
@@ -12,7 +12,7 @@ reads (the time-to-capture matrix, or for ``energy`` the energy matrix).
 * ``energy``: least total energy subject to capturing all (section V.B's alternative).
 * ``apollonius``: ``bottleneck-min-sum``, then the pursuers left over join the evaders whose
   dominance boundary they own (:mod:`pegsn.assignment.apollonius`; the base station applies
-  :data:`HELPERS` after the assigner).
+  :func:`helpers` after the assigner).
 """
 
 from collections.abc import Callable
@@ -26,38 +26,46 @@ from pegsn.assignment.bottleneck import TIE_BREAKS, bottleneck, solve_bottleneck
 from pegsn.assignment.energy import capture_energy_matrix, min_energy
 from pegsn.assignment.greedy import greedy
 from pegsn.control import time_to_capture_matrix
+from pegsn.registry import register
 
-ASSIGNERS: dict[str, Assigner] = {
-    "greedy": greedy,
-    "bottleneck": bottleneck,
-    "bottleneck-min-sum": partial(bottleneck, tie_break="min-sum"),
-    "lexicographic": partial(bottleneck, tie_break="lexicographic"),
-    "energy": min_energy,
-    "apollonius": partial(bottleneck, tie_break="min-sum"),
-}
-
-HELPERS = {"apollonius": allocate_helpers}
-"""Methods that give several pursuers one evader, after the one-to-one assigner: name -> helper rule."""
+register("assignment", "greedy", greedy)
+register("assignment", "bottleneck", bottleneck)
+register("assignment", "bottleneck-min-sum", partial(bottleneck, tie_break="min-sum"))
+register("assignment", "lexicographic", partial(bottleneck, tie_break="lexicographic"))
+register("assignment", "energy", min_energy)
+apollonius = partial(bottleneck, tie_break="min-sum")
+apollonius.helpers = allocate_helpers  # the rule the base station applies after it (pegsn.assignment.helpers)
+register("assignment", "apollonius", apollonius)
 
 CostMatrix = Callable[[np.ndarray, np.ndarray, np.ndarray, float, float], np.ndarray]
 COST_MATRICES: dict[str, CostMatrix] = {"time": time_to_capture_matrix, "energy": capture_energy_matrix}
 """``(pursuers (P, 4), evaders (E, 4), t_evaders (E,), t_now, u_max) -> (P, E)``."""
 
-CRITERIA: dict[str, str] = {name: "energy" if name == "energy" else "time" for name in ASSIGNERS}
-"""The cost matrix (a ``COST_MATRICES`` key) each assigner is fed."""
+
+def criterion(assigner: Assigner) -> str:
+    """The cost matrix (a ``COST_MATRICES`` key) ``assigner`` is fed: its ``cost_matrix`` attribute
+    (``min_energy``'s is ``"energy"``), else the time-to-capture matrix."""
+    return getattr(assigner, "cost_matrix", "time")
+
+
+def helpers(assigner: Assigner) -> Callable | None:
+    """The rule that gives several pursuers one evader after ``assigner``'s one-to-one assignment: its
+    ``helpers`` attribute (``apollonius``'s is :func:`~pegsn.assignment.apollonius.allocate_helpers`),
+    else None."""
+    return getattr(assigner, "helpers", None)
+
 
 __all__ = [
-    "ASSIGNERS",
     "COST_MATRICES",
-    "CRITERIA",
-    "HELPERS",
     "TIE_BREAKS",
     "Assigner",
     "Assignment",
     "bottleneck",
     "bottleneck_value",
     "capture_energy_matrix",
+    "criterion",
     "greedy",
+    "helpers",
     "min_energy",
     "solve_bottleneck",
 ]

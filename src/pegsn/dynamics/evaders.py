@@ -1,6 +1,11 @@
 """Evader motion: the paper's linear model (22), straight lines (Fig. 5), smart and escaping
 evaders, births and deaths, in an open or a bounded region.
 
+``evaders.model`` names a registered motion (:mod:`pegsn.registry`, layer ``evaders``): a factory
+``Config -> Motion``, the white noise of eq. (22) and, for smart evaders, an evasion policy
+(:class:`EvasionPolicy`; the built-in ones flee the nearest pursuer seen, :class:`Evasion`, or head
+for the safest point of their dominance region, :class:`Escape`).
+
 An evader's white-noise acceleration w_t ~ N(0, q^2 I) is drawn once per scan and held
 over the scan's physics steps, so that sampled at the scan instants the motion is
 exactly eq. (22) with sampling interval delta = the scan period; between scans it is
@@ -11,29 +16,67 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from pegsn.config import Config
 from pegsn.dynamics import orbital
 from pegsn.dynamics.double_integrator import cap_speed, step
+from pegsn.registry import entry, register
+
+
+class EvasionPolicy(Protocol):
+    """What smart evaders do about the pursuers: they act on what they saw ``reaction_delay_s`` ago,
+    and their speed is capped at ``max_speed`` [m/s]."""
+
+    reaction_delay_s: float
+    max_speed: float
+
+    def acceleration(self, evaders: np.ndarray, pursuers: np.ndarray) -> np.ndarray:
+        """(n, 2) acceleration [m/s^2] added to eq. (22)'s noise, for evaders (n, 4) [x, y, vx, vy]
+        that see the pursuers (P, 2) [m] where they were ``reaction_delay_s`` ago."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True)
 class Evasion:
-    """How smart evaders flee: what they see, how late, how hard, how fast at most.
-
-    ``policy``: ``smart`` flees the nearest pursuer seen (:func:`flee_acceleration`); ``escape`` heads
-    for the safest point of its dominance region (:func:`escape_acceleration`), reckoning the
-    pursuers' speed as ``pursuer_speed`` [m/s] (None: its own ``max_speed``).
-    """
+    """How smart evaders flee: what they see, how late, how hard, how fast at most; they flee the
+    nearest pursuer seen (:func:`flee_acceleration`)."""
 
     sight_range: float
     reaction_delay_s: float
     flee_accel: float
     max_speed: float
-    policy: str = "smart"
+
+    def acceleration(self, evaders: np.ndarray, pursuers: np.ndarray) -> np.ndarray:
+        return flee_acceleration(evaders[:, :2], pursuers, self.sight_range, self.flee_accel)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Escape(Evasion):
+    """Escaping evaders: they head for the safest point of their dominance region
+    (:func:`escape_acceleration`), reckoning the pursuers' speed as ``pursuer_speed`` [m/s] (None:
+    their own ``max_speed``); ``extent`` (2,) [m] holds the points they weigh inside a bounded region
+    (None: open)."""
+
     pursuer_speed: float | None = None
+    extent: tuple[float, float] | None = None
+
+    def acceleration(self, evaders: np.ndarray, pursuers: np.ndarray) -> np.ndarray:
+        return escape_acceleration(
+            evaders, pursuers, sight_range=self.sight_range, accel=self.flee_accel, max_speed=self.max_speed,
+            pursuer_speed=self.pursuer_speed or self.max_speed,
+            extent=None if self.extent is None else np.asarray(self.extent))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Motion:
+    """How a game's evaders move: the std of eq. (22)'s white acceleration [m/s^2], and the
+    evasion policy of smart evaders (None: they ignore the pursuers)."""
+
+    accel_noise_std: float
+    evasion: EvasionPolicy | None = None
 
 
 def flee_acceleration(evaders: np.ndarray, pursuers: np.ndarray, sight_range: float, accel: float) -> np.ndarray:
@@ -114,7 +157,7 @@ class EvaderPopulation:
         accel_noise_std: float,
         width: float,
         height: float,
-        evasion: Evasion | None = None,
+        evasion: EvasionPolicy | None = None,
         orbit_n: float = 0.0,
         bounded: bool = False,
     ) -> None:
@@ -143,22 +186,15 @@ class EvaderPopulation:
         velocity = speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         t_birth = rng.uniform(0.0, ev.appear_within_s, size=n)
         lifetime = rng.exponential(ev.mean_lifetime_s, size=n) if ev.mean_lifetime_s else np.full(n, np.inf)
-        noise = 0.0 if ev.model == "straight" else ev.accel_noise_std
-        evasion = None
-        if ev.model in ("smart", "escape"):
-            v_p, ratio = config.pursuers.max_speed, ev.speed_ratio
-            evasion = Evasion(sight_range=ev.sight_range, reaction_delay_s=ev.reaction_delay_s,
-                              flee_accel=ev.flee_accel if ratio is None else ratio * config.pursuers.u_max,
-                              max_speed=ev.max_speed if ratio is None else ratio * v_p,
-                              policy=ev.model, pursuer_speed=v_p)
+        motion: Motion = entry("evaders", ev.model).obj(config)
         return cls(
             np.hstack([position, velocity]),
             t_birth,
             t_birth + lifetime,
-            accel_noise_std=noise,
+            accel_noise_std=motion.accel_noise_std,
             width=region.width,
             height=region.height,
-            evasion=evasion,
+            evasion=motion.evasion,
             orbit_n=orbital.mean_motion(config.orbit.altitude_km),
             bounded=region.edges == "bounded",
         )
@@ -191,14 +227,7 @@ class EvaderPopulation:
             self._seen.append(np.array(pursuers, dtype=float))
             while len(self._seen) > 1 + round(e.reaction_delay_s / dt):
                 self._seen.popleft()
-            if e.policy == "escape":
-                acceleration = acceleration + escape_acceleration(
-                    self.state[alive], self._seen[0], sight_range=e.sight_range, accel=e.flee_accel,
-                    max_speed=e.max_speed, pursuer_speed=e.pursuer_speed or e.max_speed,
-                    extent=self.extent if self.bounded else None)
-            else:
-                acceleration = acceleration + flee_acceleration(
-                    self.state[alive, :2], self._seen[0], e.sight_range, e.flee_accel)
+            acceleration = acceleration + e.acceleration(self.state[alive], self._seen[0])
         self.state[alive] = (orbital.step(self.state[alive], acceleration, dt, self.orbit_n) if self.orbit_n
                              else step(self.state[alive], acceleration, dt))
         if e is not None:
@@ -211,3 +240,29 @@ class EvaderPopulation:
 
     def capture(self, index: int, t: float) -> None:
         self.captured_at[index] = t
+
+
+def _evasion(config: Config) -> dict:
+    """The smart and escaping evaders' common parameters; ``speed_ratio`` sets their speed bound and
+    acceleration relative to the pursuers' ``max_speed`` and ``u_max``."""
+    ev, ratio = config.evaders, config.evaders.speed_ratio
+    return {"sight_range": ev.sight_range, "reaction_delay_s": ev.reaction_delay_s,
+            "flee_accel": ev.flee_accel if ratio is None else ratio * config.pursuers.u_max,
+            "max_speed": ev.max_speed if ratio is None else ratio * config.pursuers.max_speed}
+
+
+def _smart(config: Config) -> Motion:
+    return Motion(accel_noise_std=config.evaders.accel_noise_std, evasion=Evasion(**_evasion(config)))
+
+
+def _escape(config: Config) -> Motion:
+    region = config.region
+    return Motion(accel_noise_std=config.evaders.accel_noise_std, evasion=Escape(
+        **_evasion(config), pursuer_speed=config.pursuers.max_speed,
+        extent=(region.width, region.height) if region.edges == "bounded" else None))
+
+
+register("evaders", "linear", lambda config: Motion(accel_noise_std=config.evaders.accel_noise_std))
+register("evaders", "straight", lambda config: Motion(accel_noise_std=0.0))
+register("evaders", "smart", _smart)
+register("evaders", "escape", _escape)

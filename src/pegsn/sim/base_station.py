@@ -38,7 +38,7 @@ class BaseStation:
     :mod:`pegsn.assignment.policies` for unequal numbers (``region`` (width, height) [m] places the
     stand-by points). ``keeper.log`` lists every change of assignment with its reason.
 
-    Several pursuers per evader (``helpers``, :data:`pegsn.assignment.HELPERS`): after the one-to-one
+    Several pursuers per evader (``helpers``, :func:`pegsn.assignment.helpers`): after the one-to-one
     assignment, ``helpers(evaders (E, 2), pursuers (P, 4), assignment, ratio, cost)`` sends the
     pursuers left over where they help, ``ratio`` the evaders' speed over the pursuers' as the
     station models it. Search (``searcher``, :class:`pegsn.search.Searcher`): the map of undetected

@@ -2,7 +2,7 @@
 
 The region is split among the supernodes: area ``a`` is the Voronoi cell of the centre of
 cell ``a`` of :func:`pegsn.network.deployment.grid` (the cell whose nearest node the deployment
-makes supernode ``a``), widened by ``tracking.mcmcda_overlap`` metres: a report whose distance
+makes supernode ``a``), widened by ``tracking.overlap`` metres: a report whose distance
 to centre ``a`` exceeds its distance to its nearest centre by at most the overlap is seen by
 area ``a`` too. Each supernode runs the online window chain of :mod:`pegsn.tracking.online`
 on its area's reports alone (warm-started from its own previous MAP). The base station fuses the local tracks: two
@@ -78,7 +78,7 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
     def from_config(cls, config: Config, arrival: np.ndarray | None = None) -> HierarchicalMCMCDATracker:
         return super().from_config(
             config, arrival, centres=grid(config.network.n_supernodes, config.region.width, config.region.height),
-            overlap=config.tracking.mcmcda_overlap)
+            overlap=config.tracking.overlap)
 
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Each area's window chain on its own reports, then the fusion at the base station."""

@@ -48,7 +48,7 @@ from pegsn.tracking.base import Track
 from pegsn.tracking.gnn import gated_assignment
 from pegsn.tracking.mcmcda import MCMCDAModel, filter_track, run_chain
 
-#: the share of reports that arrive within ``tracking.mcmcda_max_delay`` when it is derived
+#: the share of reports that arrive within ``tracking.max_delay`` when it is derived
 DELAY_QUANTILE = 0.99
 
 
@@ -69,49 +69,49 @@ def network_arrival(config: Config, n: int) -> np.ndarray:
 
 
 def window_and_lag(config: Config, arrival: np.ndarray | None = None) -> tuple[int, int]:
-    """``tracking.mcmcda_window`` and ``tracking.mcmcda_lag``, derived where unset.
+    """``tracking.window`` and ``tracking.lag``, derived where unset.
 
-    max_delay (``tracking.mcmcda_max_delay``, else the first age at which ``arrival``, default
+    max_delay (``tracking.max_delay``, else the first age at which ``arrival``, default
     :func:`network_arrival`, reaches ``DELAY_QUANTILE``); lag = max_delay + d_bar: by then
     nearly every report of the scan and of the d_bar scans after it (those that can follow it
     in a track) has arrived; window = max(10, lag + d_bar + 1), so that a report decided at
     the lag still has d_bar scans before it in view."""
     tr = config.tracking
-    max_delay = tr.mcmcda_max_delay
+    max_delay = tr.max_delay
     if max_delay is None:
         cdf = network_arrival(config, 61) if arrival is None else np.asarray(arrival)
         reached = np.flatnonzero(cdf >= DELAY_QUANTILE - 1e-12)
         max_delay = int(reached[0]) if len(reached) else len(cdf)
-    lag = tr.mcmcda_lag if tr.mcmcda_lag is not None else max_delay + tr.mcmcda_d_bar
-    window = tr.mcmcda_window if tr.mcmcda_window is not None else min(60, max(10, lag + tr.mcmcda_d_bar + 1))
+    lag = tr.lag if tr.lag is not None else max_delay + tr.d_bar
+    window = tr.window if tr.window is not None else min(60, max(10, lag + tr.d_bar + 1))
     return window, min(lag, window - 1)
 
 
 def model_from_config(config: Config) -> MCMCDAModel:
-    """The posterior and proposal model of a scenario (``tracking.mcmcda_*`` and the network's).
+    """The posterior and proposal model of a scenario (the :class:`~pegsn.config.MCMCDATracking` keys and the network's).
 
-    lambda_f = tracking.mcmcda_false_alarm_rate (default network.false_alarm_rate) / area;
-    lambda_b = tracking.mcmcda_birth_rate / area; v0 = tracking.mcmcda_v0_std (default
+    lambda_f = tracking.false_alarm_rate (default network.false_alarm_rate) / area;
+    lambda_b = tracking.birth_rate / area; v0 = tracking.v0_std (default
     evaders.speed_max); v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two
     reports of one target a scan apart are neighbours despite the measurement noise.
     """
     tr, period = config.tracking, config.sim.scan_period_s
     area = config.region.area
-    v_bar = tr.mcmcda_v_bar if tr.mcmcda_v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
-    v0 = tr.mcmcda_v0_std if tr.mcmcda_v0_std is not None else max(config.evaders.speed_max, 0.1)
-    clutter = tr.mcmcda_false_alarm_rate if tr.mcmcda_false_alarm_rate is not None else config.network.false_alarm_rate
+    v_bar = tr.v_bar if tr.v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
+    v0 = tr.v0_std if tr.v0_std is not None else max(config.evaders.speed_max, 0.1)
+    clutter = tr.false_alarm_rate if tr.false_alarm_rate is not None else config.network.false_alarm_rate
     return MCMCDAModel(
         scan_period_s=period,
         q_std=tr.accel_noise_std,
         r_std=config.r_std,
         v0_std=v0,
         p_d=min(max(config.network.p_d, 1e-3), 1 - 1e-3),
-        p_z=tr.mcmcda_p_z,
-        birth_density=tr.mcmcda_birth_rate / area,
+        p_z=tr.p_z,
+        birth_density=tr.birth_rate / area,
         false_alarm_density=max(clutter, 1e-3) / area,
         v_bar=v_bar,
-        d_bar=tr.mcmcda_d_bar,
-        gamma=tr.mcmcda_gamma,
+        d_bar=tr.d_bar,
+        gamma=tr.gamma,
     )
 
 
@@ -333,7 +333,7 @@ class MCMCDATracker:
         arrival = np.r_[arrival, np.ones(window)][:window]
         if np.all(arrival >= 1.0):
             arrival = None
-        return cls(model_from_config(config), window=window, lag=lag, arrival=arrival, samples=tr.mcmcda_samples,
+        return cls(model_from_config(config), window=window, lag=lag, arrival=arrival, samples=tr.samples,
                    confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed,
                    **extra)
 
