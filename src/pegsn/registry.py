@@ -8,8 +8,8 @@
   :class:`~pegsn.following.base.Follower`);
 * ``control``: a factory ``(control section, dt_s) -> controller (e, v, u_max) -> u``
   (:mod:`pegsn.control`; the followers build it, and Fig. 4 builds it without a whole Config);
-* ``evaders``: a factory ``Config -> policy or None`` of the evaders' motion (``evaders.model``;
-  :class:`~pegsn.dynamics.evaders.EvasionPolicy`).
+* ``evaders``: a factory ``Config -> Motion`` of the evaders' motion (``evaders.model``): eq. (22)'s
+  acceleration noise and an optional :class:`~pegsn.dynamics.evaders.EvasionPolicy`.
 
 ``config``, optional, is the method's own configuration model: a subclass of the layer's section
 (:class:`pegsn.config.TrackingConfig`, ...) adding its parameters, selected when the section names
