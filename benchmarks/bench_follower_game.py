@@ -15,36 +15,23 @@ from __future__ import annotations
 
 import argparse
 import copy
-import importlib.util
 import json
 import os
-import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
-from bench_scale import scaled  # the script's folder is on sys.path
+from bench_scale import module_at, scaled  # the script's folder is on sys.path
 
 from pegsn import config as configuration
 from pegsn.sim.game import Game
 
-ROOT = Path(__file__).resolve().parent.parent
 MODULE = "src/pegsn/following/mpc.py"
 
 
 def baseline_follower(revision: str, follower):
     """``follower`` rebuilt from the ``MPCFollower`` of ``revision`` (same weights and parameters)."""
-    source = subprocess.run(["git", "show", f"{revision}:{MODULE}"], cwd=ROOT, check=True, capture_output=True,
-                            text=True).stdout
-    with tempfile.NamedTemporaryFile("w", suffix="_mpc_baseline.py", delete=False) as file:
-        file.write(source)
-    spec = importlib.util.spec_from_file_location("mpc_baseline", file.name)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    os.unlink(file.name)
+    module = module_at(revision, MODULE, "mpc_baseline")
     old = module.MPCFollower.__new__(module.MPCFollower)
     old.__dict__.update(copy.deepcopy(follower.__dict__))
     return old

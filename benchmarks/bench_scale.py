@@ -10,8 +10,14 @@ least squares in log-log over every game, and the safety at scale over ``--safet
 ``--safety-sizes``. The machine's load average is printed beside each game: other processes share
 the cores, so the absolute times are noisy; the exponent and the shares are ratios within one run.
 
+``--bookkeeping REVISION`` times instead the capture test and the separation counter of
+``src/pegsn/sim/game.py`` against those of git revision ``REVISION`` (loaded from ``git show``), on
+the same N pursuers and N evaders drawn uniformly over the N v N region (the game's density), taking
+turns; ``identical`` says whether captures, collisions and smallest separations agree.
+
     .venv/bin/python benchmarks/bench_scale.py [--sizes 5 10 20 50 100 200] [--seeds 2]
         [--safety-sizes 50 100] [--safety-seeds 5] [--set tracking.method=mcmcda] [--out scale.json]
+    .venv/bin/python benchmarks/bench_scale.py --bookkeeping 1d8ab4c [--sizes 50 100 200 400]
 """
 
 from __future__ import annotations
@@ -19,14 +25,22 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import importlib.util
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from pegsn import config as configuration
+from pegsn.sim import game as this_game
 from pegsn.sim.game import Game
+
+ROOT = Path(__file__).resolve().parent.parent
 
 LAYERS = ("network", "tracking", "assignment", "planning", "following")
 
@@ -89,6 +103,49 @@ def play(n: int, seed: int, extra: list[str]) -> dict:
             "share": {layer: round(s / wall, 3) for layer, s in timer.seconds.items()}}
 
 
+def module_at(revision: str, path: str, name: str):
+    """The module ``path`` (relative to the repository) as it is at git ``revision``, imported as ``name``."""
+    source = subprocess.run(["git", "show", f"{revision}:{path}"], cwd=ROOT, check=True, capture_output=True,
+                            text=True).stdout
+    with tempfile.NamedTemporaryFile("w", suffix=f"_{name}.py", delete=False) as file:
+        file.write(source)
+    spec = importlib.util.spec_from_file_location(name, file.name)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    os.unlink(file.name)
+    return module
+
+
+def bookkeeping(n: int, revision_module, steps: int = 200, seed: int = 0) -> dict:
+    """Seconds per step of the capture test and the separation counter at N v N, this tree against
+    ``revision_module``'s, on the same ``steps`` random crowds: pursuers uniform over the N v N region,
+    each evader within 3 m of a pursuer (so that captures happen), velocities uniform in [-1, 1] m/s."""
+    config = configuration.load(overrides=scaled(n), force=True)
+    rng = np.random.default_rng(seed)
+    crowds = []
+    for _ in range(steps):
+        pursuers = np.hstack([rng.uniform(0, [config.region.width, config.region.height], (n, 2)),
+                              rng.uniform(-1, 1, (n, 2))])
+        crowds.append((pursuers, pursuers[rng.permutation(n)] + rng.uniform([-3, -3, -1, -1], [3, 3, 1, 1], (n, 4))))
+    cfg = config.pursuers
+    radius, speed, epsilon = cfg.capture_radius, cfg.capture_speed, cfg.safe_distance
+    times, outputs = {"this": [], "baseline": []}, {}
+    for _ in range(3):
+        for name, module in (("this", this_game), ("baseline", revision_module)):
+            counter, captures = module.SafetyCounter(n, epsilon), []
+            start = time.perf_counter()
+            for pursuers, evaders in crowds:
+                captures.append(module.captures_at(pursuers, evaders, radius, speed))
+                counter.step(pursuers)
+            times[name].append((time.perf_counter() - start) / steps)
+            outputs[name] = (captures, counter.collisions, counter.min_separation)
+    this, base = float(np.median(times["this"])), float(np.median(times["baseline"]))
+    return {"n": n, "load_1min": round(os.getloadavg()[0], 1), "this_ms_per_step": round(1e3 * this, 4),
+            "baseline_ms_per_step": round(1e3 * base, 4), "ratio": round(this / base, 3),
+            "identical": outputs["this"] == outputs["baseline"]}
+
+
 def exponent(games: list[dict]) -> float:
     """b of wall / simulated ~ N^b, least squares in log-log."""
     x = np.log([g["n"] for g in games])
@@ -103,8 +160,15 @@ def main() -> None:
     parser.add_argument("--safety-sizes", type=int, nargs="*", default=[50, 100])
     parser.add_argument("--safety-seeds", type=int, default=5)
     parser.add_argument("--set", action="append", default=[], help="section.key=value for every game")
+    parser.add_argument("--bookkeeping", metavar="REVISION",
+                        help="time the capture test and separation counter against this git revision's")
     parser.add_argument("--out", help="also write the JSON here")
     args = parser.parse_args()
+    if args.bookkeeping:
+        baseline = module_at(args.bookkeeping, "src/pegsn/sim/game.py", "game_baseline")
+        rows = [bookkeeping(n, baseline) for n in args.sizes]
+        print(json.dumps({"bookkeeping": rows, "baseline": args.bookkeeping}, indent=1))
+        return
     games = []
     for n in args.sizes:
         for seed in range(args.seeds):

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy.spatial.distance import pdist
 
 from pegsn import config
 from pegsn.assignment import greedy
@@ -127,6 +128,72 @@ def test_two_pursuers_on_one_evader_capture_it_once():
 def test_no_pursuers_or_no_evaders_no_pairs():
     assert captures_at(np.zeros((0, 4)), np.zeros((3, 4)), radius=2.0, speed=0.5) == []
     assert captures_at(np.zeros((3, 4)), np.zeros((0, 4)), radius=2.0, speed=0.5) == []
+
+
+def _captures_brute_force(pursuers, evaders, radius, speed):
+    """The rule over all P x E pairs, as it was written before the k-d tree: repeated argmin."""
+    dp = np.linalg.norm(pursuers[:, None, :2] - evaders[None, :, :2], axis=-1)
+    dv = np.linalg.norm(pursuers[:, None, 2:] - evaders[None, :, 2:], axis=-1)
+    distance = np.where((dp <= radius) & (dv <= speed), dp, np.inf)
+    pairs = []
+    while np.isfinite(distance).any():
+        i, j = np.unravel_index(np.argmin(distance), distance.shape)
+        pairs.append((int(i), int(j)))
+        distance[i, :] = np.inf
+        distance[:, j] = np.inf
+    return pairs
+
+
+def _crowd(rng, n, side, lattice):
+    """(n, 4) states; on a lattice of 0.5 m and 0.25 m/s (exact in binary) many pairs sit exactly at
+    the radius, the speed tolerance and each other's distances (ties), else uniform."""
+    if lattice:
+        return np.hstack([rng.integers(0, int(2 * side), (n, 2)) * 0.5, rng.integers(-3, 4, (n, 2)) * 0.25])
+    return np.hstack([rng.uniform(0, side, (n, 2)), rng.uniform(-0.6, 0.6, (n, 2))])
+
+
+@pytest.mark.parametrize("lattice", [True, False])
+def test_captures_match_the_pairwise_rule_on_random_crowds_with_ties(lattice):
+    """The k-d tree version against the brute force over all pairs, pair for pair and in order, on 300
+    random crowds (P, E up to 60 in a square where most pursuers have several candidates; every pair
+    measured up to ``ALL_PAIRS``, a k-d tree above). On the
+    lattice, pairs exactly at the radius (2.0 m) and at the speed tolerance (0.5 m/s) and ties of
+    distance are frequent (counted below); checked against mutants that fail it: ``<`` for ``<=`` on
+    either bound, and the ties broken in the tree's order rather than (pursuer, evader)."""
+    rng = np.random.default_rng(14)
+    at_radius = ties = 0
+    for _ in range(300):
+        pursuers = _crowd(rng, int(rng.integers(0, 60)), 12.0, lattice)
+        evaders = _crowd(rng, int(rng.integers(0, 60)), 12.0, lattice)
+        assert captures_at(pursuers, evaders, 2.0, 0.5) == _captures_brute_force(pursuers, evaders, 2.0, 0.5)
+        dp = np.linalg.norm(pursuers[:, None, :2] - evaders[None, :, :2], axis=-1)
+        at_radius += np.count_nonzero(dp == 2.0)
+        ties += len(dp[dp <= 2.0]) - len(np.unique(dp[dp <= 2.0]))
+    assert not lattice or (at_radius > 1000 and ties > 1000)
+
+
+def test_the_safety_counter_matches_the_pairwise_count_on_random_walks_with_ties():
+    """Collisions and the smallest separation against ``pdist`` over all pairs, on random walks of 20
+    and 60 pursuers (every pair measured; a k-d tree) on a 0.5 m lattice (pairs exactly at epsilon =
+    1 m are frequent and are not inside) and off it. Fails against ``<=`` for ``<`` and a counter that
+    forgets the pairs already inside."""
+    rng = np.random.default_rng(15)
+    for n, lattice in ((20, True), (60, True), (20, False), (60, False)):
+        counter = SafetyCounter(n, safe_distance=1.0)
+        points = _crowd(rng, n, 8.0, lattice)[:, :2]
+        before = np.zeros(n * (n - 1) // 2, dtype=bool)
+        collisions, smallest, at_epsilon = 0, np.inf, 0
+        for _ in range(200):
+            step = rng.integers(-1, 2, (n, 2)) * 0.5 if lattice else rng.normal(0, 0.3, (n, 2))
+            points = np.clip(points + step, 0, 8.0 * n / 40)
+            counter.step(np.hstack([points, np.zeros((n, 2))]))
+            gap = pdist(points)
+            close = gap < 1.0
+            collisions += np.count_nonzero(close & ~before)
+            before, smallest = close, min(smallest, gap.min())
+            at_epsilon += np.count_nonzero(gap == 1.0)
+        assert counter.collisions == collisions and counter.min_separation == smallest
+        assert not lattice or at_epsilon > 1000
 
 
 def _positions(*xy):

@@ -21,13 +21,13 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-from scipy.spatial.distance import pdist
 
 from pegsn.assignment import criterion, helpers
 from pegsn.config import Config
 from pegsn.dynamics.rigid_body import make_pursuers
 from pegsn.dynamics.evaders import EvaderPopulation
 from pegsn.following import make_follower
+from pegsn.geometry import cross_pairs, distance, separations
 from pegsn.network import SensorNetwork
 from pegsn.network.base import Reports
 from pegsn.network.onboard import Coverage, OnboardSensors
@@ -75,38 +75,40 @@ def captures_at(pursuers: np.ndarray, evaders: np.ndarray, radius: float, speed:
     """Capture rule: (pursuer, evader) pairs with |dp| <= radius and |dv| <= speed together.
 
     pursuers (P, 4), evaders (E, 4). Each evader goes to the nearest qualifying pursuer and
-    each pursuer collects at most one evader per step.
+    each pursuer collects at most one evader per step: the qualifying pairs are taken nearest
+    first (ties in (pursuer, evader) order), skipping a pair whose pursuer or evader is taken.
+    Only the pairs within the radius are looked at (a k-d tree): O((P + E) log(P + E)).
     """
-    dp = np.linalg.norm(pursuers[:, None, :2] - evaders[None, :, :2], axis=-1)
-    dv = np.linalg.norm(pursuers[:, None, 2:] - evaders[None, :, 2:], axis=-1)
-    distance = np.where((dp <= radius) & (dv <= speed), dp, np.inf)
+    i, j, dp = cross_pairs(pursuers[:, :2], evaders[:, :2], radius)
+    slow = distance(pursuers[i, 2:], evaders[j, 2:]) <= speed
+    i, j, dp = i[slow], j[slow], dp[slow]
     pairs: list[tuple[int, int]] = []
-    while np.isfinite(distance).any():
-        i, j = np.unravel_index(np.argmin(distance), distance.shape)
-        pairs.append((int(i), int(j)))
-        distance[i, :] = np.inf
-        distance[:, j] = np.inf
+    free_pursuer, free_evader = np.ones(len(pursuers), dtype=bool), np.ones(len(evaders), dtype=bool)
+    for k in np.lexsort((j, i, dp)):
+        if free_pursuer[i[k]] and free_evader[j[k]]:
+            pairs.append((int(i[k]), int(j[k])))
+            free_pursuer[i[k]] = free_evader[j[k]] = False
     return pairs
 
 
 class SafetyCounter:
     """The safety metrics of a run, step by step: the smallest pursuer separation [m] and the collisions
-    (a pair entering the ``safe_distance`` ball, epsilon of section VI; counted once per entry)."""
+    (a pair entering the ``safe_distance`` ball, epsilon of section VI; counted once per entry).
+
+    Per step the pairs inside the ball and the nearest pair (:func:`~pegsn.geometry.separations`): O(P log P)."""
 
     def __init__(self, n_pursuers: int, safe_distance: float) -> None:
         self.safe_distance = safe_distance
         self.min_separation = np.inf
         self.collisions = 0
-        self._close = np.zeros(n_pursuers * (n_pursuers - 1) // 2, dtype=bool)
+        self._close: set[tuple[int, int]] = set()
 
     def step(self, pursuers: np.ndarray) -> None:
         """``pursuers`` (P, >= 2): positions first."""
-        if len(self._close) == 0:
-            return
-        distance = pdist(pursuers[:, :2])
-        self.min_separation = min(self.min_separation, float(distance.min()))
-        close = distance < self.safe_distance
-        self.collisions += int(np.count_nonzero(close & ~self._close))
+        pairs, gap, nearest = separations(pursuers[:, :2], self.safe_distance)
+        self.min_separation = min(self.min_separation, nearest)
+        close = set(map(tuple, pairs[gap < self.safe_distance].tolist()))
+        self.collisions += len(close - self._close)
         self._close = close
 
 
