@@ -318,8 +318,10 @@ def parser() -> argparse.ArgumentParser:
     figure_parser.add_argument("--seed", type=int, default=0)
     figure_parser.add_argument("--seeds", type=int, help="sn-value, fast-evaders, coordination: paired seeds per point (default 100)")
     figure_parser.add_argument("--workers", type=int, help="sn-value, fast-evaders, coordination: local worker processes (default 1)")
-    figure_parser.add_argument("--results", type=Path, help="sn-value, fast-evaders, coordination: draw the results.parquet of the "
-                               "figure's sweep played by pegsn sweep (any seeds, resumed, on Dask) instead of playing it")
+    figure_parser.add_argument("--results", type=Path, nargs="+", metavar="PARQUET",
+                               help="sn-value, fast-evaders, coordination: draw the results.parquet of the figure's sweep "
+                               "played by pegsn sweep (any seeds, resumed, on Dask) instead of playing it; several "
+                               "files of disjoint seeds are drawn as one")
     figure_parser.set_defaults(handler=cmd_figure)
     sweep_parser = commands.add_parser("sweep", help="play a Monte Carlo grid of games on Dask "
                                        "(exit status 3 when any game failed)")

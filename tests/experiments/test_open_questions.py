@@ -124,6 +124,35 @@ def test_pegsn_figure_draws_a_played_sweeps_results(tmp_path, capsys):
     assert not (tmp_path / "other").exists()
 
 
+def test_a_sweep_played_in_pieces_of_disjoint_seeds_is_drawn_as_one(tmp_path, capsys):
+    import json
+
+    from pegsn.cli import main
+    from pegsn.experiments.sweep import SPEC_METADATA_KEY, ResultStore
+
+    def played(folder, rows, recorded=oq.spec("fast-evaders", 2)):
+        store = ResultStore(tmp_path / folder, {SPEC_METADATA_KEY: recorded.model_dump_json(by_alias=True).encode()})
+        store.append(rows)
+        return str(store.merge())
+
+    rows = rows_for("fast-evaders", lambda point, seed: (2, 30.0 + point + seed))
+    whole = played("whole", rows)
+    first, second = played("first", [r for r in rows if r["seed"] == 0]), played("second", [r for r in rows if r["seed"] == 1])
+    assert main(["figure", "fast-evaders", "--results", whole, "--out", str(tmp_path / "one")]) == 0
+    assert main(["figure", "fast-evaders", "--results", first, second, "--out", str(tmp_path / "two")]) == 0
+    one, two = (json.loads((tmp_path / name / "fast-evaders.json").read_text()) for name in ("one", "two"))
+    assert one == two and one["points"][0]["seeds"] == [0, 1]
+    # a game in two of the files is refused, not counted twice
+    assert main(["figure", "fast-evaders", "--results", first, whole, "--out", str(tmp_path / "dup")]) == 2
+    assert "point 0 seed 0 is in both" in capsys.readouterr().err and not (tmp_path / "dup").exists()
+    # a sweep with the same points but other shared settings (a longer horizon) is another sweep
+    longer = oq.SweepSpec.model_validate({**oq.SWEEPS["fast-evaders"], "seeds": 2,
+                                          "set": {**oq.SWEEPS["fast-evaders"]["set"], "sim.duration_s": 240.0}})
+    other = played("other", [r for r in rows if r["seed"] == 1], longer)
+    assert main(["figure", "fast-evaders", "--results", first, other, "--out", str(tmp_path / "mixed")]) == 2
+    assert "its shared settings differ" in capsys.readouterr().err
+
+
 def test_the_coordination_figure_pairs_min_area_with_one_to_one_and_with_the_plain_groups(tmp_path):
     # one-to-one catches 0 of 2, the groups without a planner and encircle 1, min-area both, every seed
     caught = {"bottleneck-min-sum/none": 0, "apollonius/none": 1, "apollonius/min-area": 2, "apollonius/encircle": 1}

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -422,33 +422,57 @@ BASELINES = {"sn-value": [sn_value_baseline], "fast-evaders": [fast_evaders_base
 
 
 def make(name: str, out: Path, seed: int, seeds: int | None = None, workers: int | None = 1,
-         results: Path | None = None) -> list[Path]:
+         results: Sequence[Path] = ()) -> list[Path]:
     """``pegsn figure NAME``: play the sweep of ``name`` (``seeds`` paired seeds from ``seed``) into
-    ``out/sweep`` on ``workers`` local processes, or read a played one's ``results`` (``pegsn sweep``'s
-    Parquet file, checked to be this figure's sweep), then draw it into ``out``."""
-    from pegsn.experiments.report import load_results
-
+    ``out/sweep`` on ``workers`` local processes, or read played ones' ``results`` (``pegsn sweep``'s
+    Parquet files, each checked to be this figure's sweep, joined over disjoint seeds), then draw
+    it into ``out``."""
     written = []
-    if results is None:
+    if not results:
         outcome = run_sweep(build_sweep(spec(name, seeds, seed)), out / "sweep", workers=workers, progress=True)
-        results = outcome.results
-        written.append(results)
-    rows = load_results(results).rows
-    check_rows(name, rows, results)
+        results = [outcome.results]
+        written.append(outcome.results)
+    rows = joined_rows(name, results)
     horizon = SWEEPS[name]["set"]["sim.duration_s"]
     draw = {"sn-value": draw_sn_value, "fast-evaders": draw_fast_evaders, "coordination": draw_coordination}[name]
     differences = [d for baseline in BASELINES[name] for d in paired(rows, horizon, baseline)]
     return written + draw(summarise(rows, horizon), out, differences)
 
 
-def check_rows(name: str, rows: list[dict[str, Any]], path: Path) -> None:
+def joined_rows(name: str, paths: Sequence[Path]) -> list[dict[str, Any]]:
+    """The rows of several played sweeps of figure ``name`` (each checked by :func:`check_rows`):
+    a sweep grown in pieces (``seed_start``) is drawn as one. A game recorded in two of them is
+    refused rather than counted twice."""
+    from pegsn.experiments.report import load_results
+
+    rows, where = [], {}
+    for path in paths:
+        results = load_results(path)
+        check_rows(name, results.rows, path, results.spec)
+        for row in results.rows:
+            game = (row["point"], row["seed"])
+            if game in where:
+                raise PegsnError(f"--results: point {game[0]} seed {game[1]} is in both {where[game]} and {path}; "
+                                 "join sweeps of disjoint seeds (seed_start)")
+            where[game] = path
+            rows.append(row)
+    return rows
+
+
+def check_rows(name: str, rows: list[dict[str, Any]], path: Path, recorded: dict[str, Any] | None = None) -> None:
     """Refuse results that are not of figure ``name``'s sweep: each row's point must have that
-    sweep's overrides (any seeds)."""
-    points = [{k: v for k, v in p.items()} for p in spec(name, 1).point_overrides()]
+    sweep's overrides (any seeds), and the ``recorded`` specification (the file's, where it has
+    one) the same settings every point shares."""
+    wanted = spec(name, 1)
+    points = wanted.point_overrides()
     for row in rows:
         if row["point"] >= len(points) or _overrides(row) != points[row["point"]]:
             raise PegsnError(f"--results: {path} is not the {name} sweep's (point {row['point']}: "
                              f"{row['label']}); play examples/sweeps/{name.replace('-', '_')}.toml")
+    shared = {key: value for key, value in wanted.model_dump(by_alias=True).items() if key in ("base", "set")}
+    if recorded and {key: recorded.get(key) for key in shared} != shared:
+        raise PegsnError(f"--results: {path} is not the {name} sweep's (its shared settings differ: "
+                         f"{recorded.get('set')}); play examples/sweeps/{name.replace('-', '_')}.toml")
 
 
 def _axes(sharey: str | bool = "row"):

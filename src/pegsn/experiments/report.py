@@ -110,6 +110,7 @@ class Results:
     compare: str | None = None
     booleans: frozenset[str] = frozenset()  # the yes/no metrics (a proportion's interval)
     bookkeeping: list[str] = field(default_factory=list)  # BOOKKEEPING columns present
+    spec: dict[str, Any] = field(default_factory=dict)  # the sweep's specification, as recorded
 
     def values(self, point: int, metric: str) -> dict[int, float]:
         """seed -> metric over the successful games of a point that have a value."""
@@ -143,7 +144,7 @@ def load_results(path: str | Path) -> Results:
                    metrics=[name for name in numeric if name not in BOOKKEEPING],
                    compare=spec.get("compare"),
                    booleans=frozenset(f.name for f in table.schema if pa.types.is_boolean(f.type)),
-                   bookkeeping=[name for name in numeric if name in BOOKKEEPING])
+                   bookkeeping=[name for name in numeric if name in BOOKKEEPING], spec=spec)
 
 
 def point_summary(results: Results) -> list[dict[str, Any]]:
