@@ -12,7 +12,7 @@ from pegsn import config as configuration
 from pegsn.control import bang_bang
 from pegsn.following import MPCFollower, make_follower
 from pegsn.control.discrete import discrete_min_time
-from pegsn.following.mpc import MPCWeights, neighbours, seen, shift_inputs, solve_batch, threats
+from pegsn.following.mpc import MPCWeights, clear_ahead, neighbours, seen, shift_inputs, solve_batch, threats
 from pegsn.planning import References
 from pegsn.planning.base import sample_trajectory
 from pegsn.planning.sequential import discrete_rollout, rollout
@@ -117,6 +117,59 @@ def test_hand_over_to_the_capture_feedback_near_the_evader():
     np.testing.assert_array_equal(u[1], follower.solve(0.0, state, refs)[0][1, 0])  # far from its evader: MPC
     state[1, :2] = [1.5, 1.5]  # now a neighbour is close: no hand-over
     np.testing.assert_array_equal(follower.control(0.0, state, refs)[0], follower.solve(0.0, state, refs)[0][0, 0])
+
+
+def test_no_hand_over_while_another_pursuer_closes_in_at_speed():
+    """Pursuer 0 is near its evader; pursuer 1 is 10 m away (beyond the 3 m hand-over clearance). Flying
+    head-on at it at 5 m/s (within 3 m inside the 3 s hand-over) it rules the hand-over out, flying
+    away it does not. Fails against the test of the distance now only (100 v 100 seed 1: a pursuer
+    handed over while another's plan passed, ``benchmarks/replay_close_pair.py``)."""
+    def marked(e, v, u_max):  # a capture feedback whose inputs are recognisable
+        return np.full((len(e), 2), 0.123)
+
+    follower = MPCFollower(W, marked, sensing_radius=20, handover_s=3.0, handover_clearance=3.0, control_dt=0.1)
+    refs = References(target=np.array([[0.0, 0.0, 0.0, 0.0], [60.0, 0.0, 0.0, 0.0]]), t0=np.zeros(2),
+                      track_id=np.array([3, 4]))
+    for vx, hands_over in ((-5.0, False), (5.0, True)):
+        state = np.array([[0.5, 0.2, -0.3, 0.0], [11.0, 0.5, vx, 0.0]])
+        assert follower.near_capture(0.0, state, refs).tolist() == [True, False]
+        assert (follower.control(0.0, state, refs)[0] == 0.123).all() == hands_over
+
+
+def test_clear_ahead_matches_the_closest_approach_pair_by_pair():
+    """Against the closest approach of every pair over [0, horizon] at constant velocity, in plain Python
+    (the closed form ``t* = -d.w / |w|^2`` clipped to the horizon), on a random crowd."""
+    rng = np.random.default_rng(12)
+    state = np.hstack([rng.uniform(0, 60, (40, 2)), rng.uniform(-3, 3, (40, 2))])
+    got = clear_ahead(state, 3.0, 2.0)
+    for i in range(40):
+        nearest = np.inf
+        for j in range(40):
+            if j != i:
+                d, w = state[i, :2] - state[j, :2], state[i, 2:] - state[j, 2:]
+                t = min(max(-(d @ w) / (w @ w), 0.0), 2.0) if w @ w > 0 else 0.0
+                nearest = min(nearest, float(np.linalg.norm(d + t * w)))
+        assert got[i] == (nearest > 3.0)
+    assert 0 < got.sum() < 40
+
+
+def test_an_unassigned_pursuer_flies_its_plan_and_a_held_one_its_own_reference():
+    """The planner plans unassigned pursuers too, and the others around those plans: the follower's
+    reference for one is its planned trajectory. A row of NaN (held after a capture) gets the
+    minimum-time reference to its target. Fails against the rule that flew plans only for assigned
+    pursuers (an unassigned one flew its minimum-time rollout, off the plan the others avoided)."""
+    times = 0.1 * np.arange(200)
+    state = np.array([[0.0, 0.0, 2.0, 0.0], [20.0, 0.0, 0.0, 0.0]])
+    swerve = np.column_stack([2.0 * times, 0.5 * times**2 / 20, np.full(200, 2.0), times / 20])
+    traj = np.stack([swerve, np.tile(state[1], (200, 1))])
+    refs = References(target=np.array([[0.0, 0.0, 0.0, 0.0], state[1]]), t0=np.zeros(2), track_id=np.array([-1, 5]),
+                      trajectory=traj, trajectory_t=times)
+    follower = MPCFollower(W, bang_bang, sensing_radius=20, handover_s=0.0, handover_clearance=3.0, control_dt=0.1)
+    got = follower.reference(0.0, state, refs)[0]
+    np.testing.assert_allclose(got[0], sample_trajectory(traj[:1], times, 0.2 * np.arange(16))[0])
+    traj[0] = np.nan
+    own = follower.reference(0.0, state, refs)[0][0]
+    np.testing.assert_allclose(own[:, 2:], rollout(state[:1], refs.target[:1], bang_bang, 0.5, 0.2, 15)[0][0, :, 2:])
 
 
 def test_neighbours_match_a_brute_force():

@@ -144,3 +144,26 @@ def test_shifted_plans_read_on_in_time_and_start_at_the_pursuer():
     shifted = shifted_plans(paths, 0.0, 1.0, np.array([[2.0, 0.3, 2.0, 0.0]]), 0.5)
     np.testing.assert_allclose(shifted[0, :, 0], [2.0, 3.0, 4.0, 5.0, 6.0])  # constant velocity past the end
     np.testing.assert_allclose(shifted[0, :, 1], 0.3)
+
+
+def test_an_unassigned_pursuer_keeps_its_clear_previous_plan_instead_of_a_new_search():
+    """Pursuer 0, unassigned at 3 m/s, would brake through pursuer 1 at rest 6 m ahead: it is searched
+    around it at t = 0. One second on along that plan its fresh braking path still conflicts, and it keeps
+    the plan it flies (no search; the plan read on in time). Searched again from a state at speed, it was
+    boxed in at 50 v 50 (``benchmarks/replay_close_pair.py --n 50 --seed 1``); fails against the rule
+    that kept only assigned pursuers (a search is made at t = 1)."""
+    planner = SequentialPlanner(SEARCH)
+    searches = []
+
+    def counted(*args, **kwargs):
+        searches.append(args)
+        return Search.joint(planner.search, *args, **kwargs)
+
+    object.__setattr__(planner.search, "joint", counted)
+    tracks = [Track(track_id=7, state=np.array([6.0, -40.0, 0.0, 0.0]), covariance=np.eye(4), t=0.0, age=1)]
+    first = planner.plan(0.0, np.array([[0.0, 0.0, 3.0, 0.0], [6.0, 0.0, 0.0, 0.0]]), tracks, np.array([-1, 0]))
+    assert len(searches) >= 1
+    searches.clear()
+    later = planner.plan(1.0, first.trajectory[:, 2].copy(), tracks, np.array([-1, 0]))
+    assert searches == []
+    np.testing.assert_array_equal(later.trajectory[0, :20], first.trajectory[0, 2:22])

@@ -94,3 +94,17 @@ def test_a_reference_sent_before_a_capture_does_not_undo_the_hold():
     link.send(0.0, _refs(7, 0))
     link.hold(1, np.array([5.0, 6.0, 0.0, 0.0]), 0.3)
     assert link.receive(0.6).track_id.tolist() == [7, -1, 7]
+
+
+def test_a_held_pursuer_has_no_plan_and_the_others_keep_theirs():
+    """After a capture the pursuer's row of the plans is NaN (its follower makes its own reference, to
+    rest where it is), the others' rows are untouched; fails against the old row that sat still at the
+    target (a follower flying it would take it for a plan)."""
+    times = np.arange(5.0)
+    plans = np.stack([np.column_stack([times + i, np.zeros(5), np.ones(5), np.zeros(5)]) for i in range(3)])
+    sent = References(target=plans[:, 0], t0=np.zeros(3), track_id=np.array([1, 2, 3]), trajectory=plans,
+                      trajectory_t=times)
+    link = CommandLink(held=sent, p_loss=0.0, delay_s=0.0, rng=np.random.default_rng(0))
+    link.hold(1, np.array([5.0, 6.0, 0.3, 0.1]), 2.0)
+    assert np.isnan(link.held.trajectory[1]).all()
+    np.testing.assert_array_equal(link.held.trajectory[[0, 2]], plans[[0, 2]])

@@ -30,7 +30,8 @@ shifted by the control step (:func:`shift_inputs`). All pursuers are solved in o
 input is applied, and the problem is solved again at the next control step.
 
 Near its evader (expected time to capture (14) below ``following.handover_s``) and with no other
-pursuer within ``following.handover_clearance``, the pursuer hands over to the capture feedback
+pursuer within ``following.handover_clearance``, now or over the next ``handover_s`` at constant
+velocity (:func:`clear_ahead`), the pursuer hands over to the capture feedback
 ``make_controller(control)``, so that the capture itself is not slowed.
 """
 
@@ -42,13 +43,12 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from scipy.spatial import cKDTree
 
 from pegsn.control import capture_error, make_controller, time_to_capture
 from pegsn.control.discrete import discrete_min_time
 from pegsn.geometry import pairs_within
 from pegsn.planning.base import References, sample_trajectory
-from pegsn.planning.lattice import discrete_rollout
+from pegsn.planning.lattice import closest, discrete_rollout
 from pegsn.planning.sequential import rollout
 
 Controller = Callable[[np.ndarray, np.ndarray, float], np.ndarray]
@@ -263,6 +263,28 @@ def seen(position: np.ndarray, obstacles: np.ndarray, radius: float) -> tuple[np
     return csr(*np.nonzero(rim <= radius), len(position))
 
 
+def clear_ahead(state: np.ndarray, clearance: float, horizon: float) -> np.ndarray:
+    """(P,) bool: the pursuers ``state`` (P, 4) that no other comes within ``clearance`` [m] of, now or
+    over the next ``horizon`` [s], both moving on at constant velocity (the closest approach of their
+    linear relative motion). The hand-over's test: the capture feedback ignores the others for up to
+    ``handover_s``, so a pursuer closing in at speed must rule it out before it is near, not once it is
+    (tested on the pairs within ``clearance + horizon`` times twice the fastest speed: O(P log P))."""
+    speed = float(np.linalg.norm(state[:, 2:], axis=1).max(initial=0.0))
+    i, j = pairs_within(state[:, :2], clearance + 2 * speed * horizon)
+    d, e = state[i, :2] - state[j, :2], (state[i, 2:] - state[j, 2:]) * horizon
+    blocked = np.zeros(len(state), dtype=bool)
+    blocked[i[closest(d[:, 0], d[:, 1], e[:, 0], e[:, 1]) <= clearance]] = True
+    return ~blocked
+
+
+def has_plan(references: References) -> np.ndarray:
+    """(P,) bool: the pursuers with a planned trajectory (a finite row of ``references.trajectory``;
+    a pursuer held after a capture has none until the next plan reaches it)."""
+    if references.trajectory is None:
+        return np.zeros(len(references.track_id), dtype=bool)
+    return np.isfinite(references.trajectory[:, 0, 0])
+
+
 def shift_inputs(u: np.ndarray, elapsed: float, h: float) -> np.ndarray:
     """The held inputs ``u`` (P, T, 2) of a plan made ``elapsed`` [s] ago, on the step grid of now: each new
     step's input is the mean of the old piecewise-constant input over that step (its least-squares
@@ -312,11 +334,13 @@ class MPCFollower:
 
     def reference(self, t: float, state: np.ndarray, references: References) -> tuple[np.ndarray, np.ndarray]:
         """Reference states (P, T + 1, 4) at ``t + h (0..T)`` and their inputs (P, T, 2): the planned
-        trajectory where one was sent, else the minimum-time rollout (only those are rolled out)."""
+        trajectory where one was sent (:func:`has_plan`: unassigned pursuers too, whose plans the
+        planner made for the others to plan around), else the minimum-time rollout (only those are
+        rolled out)."""
         w = self.weights
         states = np.empty((len(state), w.horizon + 1, 4))
         inputs = np.empty((len(state), w.horizon, 2))
-        planned = references.track_id >= 0 if references.trajectory is not None else np.zeros(len(state), dtype=bool)
+        planned = has_plan(references)
         free = ~planned
         if free.any():
             e, v = capture_error(state[free], references.target[free], references.t0[free], t)
@@ -374,10 +398,6 @@ class MPCFollower:
         near, e, v = self._near_capture(t, state, references)
         u = self.solve(t, state, references, near)[0][:, 0]
         if near.any():
-            clear = np.ones(len(state), dtype=bool)
-            if len(state) > 1:
-                distance, _ = cKDTree(state[:, :2]).query(state[:, :2], k=2)
-                clear = distance[:, 1] > self.handover_clearance
-            near &= clear
+            near &= clear_ahead(state, self.handover_clearance, self.handover_s)
             u[near] = self.controller(e[near], v[near], self.weights.u_max)
         return u

@@ -20,7 +20,8 @@ class References:
     track_id : (P,) the assigned track, -1 for a pursuer without one (it holds still)
     trajectory : optional (P, K, 4) planned states [x, y, vx, vy] sampled at ``trajectory_t``,
                  the collision-free references of section VI (None: the planner sends none,
-                 and a follower makes its own from ``target``)
+                 and a follower makes its own from ``target``; a row of NaN: none for that
+                 pursuer, e.g. one held after a capture)
     trajectory_t : optional (K,) sample times of ``trajectory`` [s]
     """
 

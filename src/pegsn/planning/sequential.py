@@ -284,7 +284,7 @@ class SequentialPlanner:
         order = priority(pursuers, references, self.search.u_max)
         kept = np.zeros(len(order), dtype=bool)
         if self._track_id is not None and len(self._track_id) == len(order):
-            kept = (references.track_id == self._track_id) & (references.track_id >= 0)
+            kept = references.track_id == self._track_id
             order = keep_order(order, self._order, kept)
         previous = shifted_plans(self._paths[1], self._paths[0], t, pursuers, self.search.h) \
             if kept.any() else None

@@ -117,8 +117,8 @@ def _compose(base: References, rows: dict[int, References]) -> References:
     trajectory = np.empty((len(track_id), len(grid), 4))
     for i in range(len(track_id)):
         source = rows.get(i, base)
-        if source.trajectory is None:  # no plan for this pursuer: stay at its target, moving on with it
-            trajectory[i] = source.target[i] + (grid - source.t0[i])[:, None] * np.r_[source.target[i, 2:], 0, 0]
+        if source.trajectory is None:  # no plan for this pursuer (held after a capture): its follower makes its own
+            trajectory[i] = np.nan
         else:
             trajectory[i] = sample_trajectory(source.trajectory[i][None], source.trajectory_t, grid)[0]
     return References(target=target, t0=t0, track_id=track_id, trajectory=trajectory, trajectory_t=grid)
