@@ -147,7 +147,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.sweep, force=args.force)
     out = _out(args.out, Path("runs") / "sweeps" / Path(args.sweep).stem)
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                        progress=not args.quiet, game_timeout_s=args.game_timeout or GAME_TIMEOUT_S, dashboard=args.dashboard,
+                        progress=not args.quiet, game_timeout_s=GAME_TIMEOUT_S if args.game_timeout is None else args.game_timeout, dashboard=args.dashboard,
                         extend=args.extend)
     if outcome.dashboard:
         stderr.print(f"dashboard (while the sweep ran): {outcome.dashboard}", markup=False)

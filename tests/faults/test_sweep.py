@@ -134,6 +134,67 @@ def test_a_future_that_will_not_complete_in_time_is_recorded_and_the_sweep_ends(
     time.sleep(3)  # let the blocked threads finish before the next test uses the cluster
 
 
+def stuck_in_c_at_seed_0(config):
+    if config.sim.seed == 0:
+        time.sleep(2.0)  # past the stall limit (1.5 s), where the time limit cannot interrupt
+    return {"captured": 1}
+
+
+def test_a_stall_fails_the_games_being_executed_not_those_queued_behind_them(tmp_path, monkeypatch):
+    # One thread: seed 0 holds it past the stall limit; seeds 1 and 2 wait behind it and then play at
+    # once. The stall check, 1.5 s after the start, must fail only seed 0 (it failed all three).
+    monkeypatch.setattr(sweeps, "STALL_GRACE_S", 1.3)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as one_thread:
+        outcome = run_sweep(build_sweep(spec(seeds=3, grid=("greedy",))), tmp_path, client=one_thread, progress=False,
+                            game_fn=stuck_in_c_at_seed_0, game_timeout_s=0.2)
+        time.sleep(1.0)  # let the stuck thread return before the cluster closes
+    by_seed = {row["seed"]: row["error"] for row in rows(outcome.results)}
+    assert by_seed[0].startswith("TimeoutError: no game finished in 1.5 s")
+    assert by_seed[1] is None and by_seed[2] is None and outcome.failed == 1
+
+
+def test_without_a_time_limit_a_long_game_is_never_failed_as_stalled(tmp_path, threads, monkeypatch):
+    monkeypatch.setattr(sweeps, "STALL_GRACE_S", 0.3)
+    monkeypatch.setattr(sweeps, "GAME_TIMEOUT_S", 0.1)  # the stall limit once took the default in its place
+    outcome = run_sweep(build_sweep(spec(seeds=1, grid=("greedy",))), tmp_path, client=threads, progress=False,
+                        game_fn=stuck_in_c_at_seed_0, game_timeout_s=None)
+    assert outcome.failed == 0 and rows(outcome.results)[0]["captured"] == 1
+
+
+def swallow_everything(config):
+    while True:  # a game (or a plug-in layer) that catches every Exception and plays on
+        try:
+            time.sleep(0.01)
+        except Exception:  # noqa: BLE001 - the fault under test
+            pass
+
+
+def test_the_time_limit_is_not_swallowed_by_a_game_that_catches_exception(tmp_path, threads):
+    start = time.monotonic()
+    outcome = run_sweep(build_sweep(spec(seeds=1, grid=("greedy",))), tmp_path, client=threads, progress=False,
+                        game_fn=swallow_everything, game_timeout_s=0.3)
+    assert time.monotonic() - start < 60
+    assert rows(outcome.results)[0]["error"].startswith("GameTimeout")
+
+
+def test_a_part_moved_away_does_not_make_the_next_part_replace_another(tmp_path):
+    store = sweeps.ResultStore(tmp_path)
+    for seed in range(3):
+        store.append([{"point": 0, "seed": seed, "error": None}])
+    first = next(store.part_paths())
+    first.rename(tmp_path / "moved-away.parquet")
+    sweeps.ResultStore(tmp_path).append([{"point": 0, "seed": 3, "error": None}])  # as a resumed sweep's store
+    assert sorted(row["seed"] for row in sweeps.ResultStore(tmp_path).rows()) == [1, 2, 3]
+
+
+def test_a_zero_game_timeout_is_refused_not_taken_as_the_default(tmp_path, capsys):
+    (tmp_path / "s.toml").write_text("seeds = 1\n")
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--game-timeout", "0"]) == 2
+    assert "--game-timeout: must be within (0, " in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_corrupt_part_on_resume_is_one_line(tmp_path, threads):
     sweep = build_sweep(spec(seeds=1))
     run_sweep(sweep, tmp_path, client=threads, progress=False)

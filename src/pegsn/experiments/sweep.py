@@ -38,9 +38,11 @@ configuration hash differs (a pegsn with other defaults) is refused the same way
 Each game has a time limit (``game_timeout_s``, ``--game-timeout``, default
 :data:`GAME_TIMEOUT_S`): past it the game is stopped in its worker and recorded as failed. A
 game whose worker dies is rescheduled by the scheduler on another worker, and the client keeps
-the first result of each game only. A future that can never complete (its task lost, or no game
-finishing for longer than a time limit plus :data:`STALL_GRACE_S`) is recorded as failed, so a
-sweep always ends. ``pegsn sweep`` exits with :data:`EXIT_FAILED_GAMES` when any game failed.
+the first result of each game only. A future that can never complete is recorded as failed, so a
+sweep always ends: a lost task, and, once no game has finished for a time limit plus
+:data:`STALL_GRACE_S`, the games being executed (stuck where the limit cannot reach), or every
+pending game when no worker is executing any. A worker thread stuck in compiled code stays
+stuck until its worker is restarted. ``pegsn sweep`` exits with :data:`EXIT_FAILED_GAMES` when any game failed.
 """
 
 from __future__ import annotations
@@ -279,8 +281,11 @@ def default_game(config: Config) -> dict[str, Any]:
     return run(config).summary()
 
 
-class GameTimeout(Exception):
-    """A game ran past its time limit (raised inside the game's thread by :func:`time_limit`)."""
+class GameTimeout(BaseException):
+    """A game ran past its time limit (raised inside the game's thread by :func:`time_limit`).
+
+    A ``BaseException``, like ``KeyboardInterrupt``: the limit is raised once, and a game or a
+    plug-in layer that catches ``Exception`` must not swallow it and play on."""
 
 
 @contextmanager
@@ -320,12 +325,11 @@ def play(game: Game, game_fn: Callable[[Config], dict[str, Any]] = default_game,
     """Play one game (on a worker) and return its row; an exception or a timeout becomes the row's ``error``."""
     head = game.head()
     try:
-        try:
-            with time_limit(timeout_s):
-                metrics = game_fn(game.config)
-        except GameTimeout:
-            head["error"] = f"GameTimeout: stopped after the time limit of {timeout_s:g} s"
-            return head
+        with time_limit(timeout_s):
+            metrics = game_fn(game.config)
+    except GameTimeout:
+        head["error"] = f"GameTimeout: stopped after the time limit of {timeout_s:g} s"
+        return head
     except Exception as exc:  # noqa: BLE001 - the sweep records any game failure and goes on
         last = traceback.extract_tb(exc.__traceback__)[-1]
         head["error"] = f"{type(exc).__name__}: {exc} ({Path(last.filename).name}:{last.lineno})"
@@ -351,13 +355,15 @@ class ResultStore:
     """``OUT/results.parquet`` plus the ``OUT/parts/`` written while a sweep runs.
 
     Parts are written to a temporary name and renamed, so a part on disk is always whole,
-    and a sweep killed outright leaves every flushed game readable by ``resume``.
+    and a sweep killed outright leaves every flushed game readable by ``resume``. A part's name
+    is its writing time and a random token, never a count of the parts present: a part moved
+    away, or another store on the same folder, cannot make a new part replace an old one, and
+    the names sort oldest first.
     """
 
     def __init__(self, out: Path, metadata: dict[bytes, bytes] | None = None) -> None:
         self.out = out
         self.metadata = metadata or {}
-        self._parts = len(list(self.part_paths()))
 
     @property
     def results(self) -> Path:
@@ -398,8 +404,7 @@ class ResultStore:
             return
         folder = self.out / PARTS
         folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"part-{self._parts:06d}.parquet"
-        self._parts += 1
+        path = folder / f"part-{time.time_ns():020d}-{secrets.token_hex(4)}.parquet"
         self._write(table_of(rows), path)
 
     def merge(self) -> Path:
@@ -618,18 +623,21 @@ def _play_all(client, todo: list[Game], store: ResultStore, outcome: SweepOutcom
     """Submit every game, record each first result as it comes, and give up on futures that cannot end.
 
     Keys carry a token of this run, so a key of an earlier run on the same cluster (still being
-    released) is never reused. A future that is lost or cancelled, or every pending one once no
-    game has finished for ``timeout_s + STALL_GRACE_S``, is recorded as failed.
+    released) is never reused. A future that is lost or cancelled is recorded as failed; so are
+    the games a worker is executing once no game has finished for ``timeout_s + STALL_GRACE_S``
+    (stuck in compiled code, past the reach of :func:`time_limit`), and every pending game when
+    none is executing then (no worker left). Without a time limit a game may run as long as it
+    likes. Only pending futures are held, so a finished game's result is released at once.
     """
     from distributed import as_completed
 
     token = secrets.token_hex(4)
     by_key = {f"pegsn-game-{token}-{game.point}-{game.seed}": game for game in todo}
-    futures = [client.submit(play, game, game_fn, timeout_s, key=key, pure=False) for key, game in by_key.items()]
-    pending = set(futures)
+    pending = {client.submit(play, game, game_fn, timeout_s, key=key, pure=False) for key, game in by_key.items()}
+    finished = as_completed(list(pending))
     buffer: list[dict[str, Any]] = []
-    last_flush = last_done = time.monotonic()
-    stall_s = (timeout_s if timeout_s is not None else GAME_TIMEOUT_S) + STALL_GRACE_S
+    last_flush = last_done = last_lost_check = time.monotonic()
+    stall_s = None if timeout_s is None else timeout_s + STALL_GRACE_S
 
     def record(future, error: BaseException | None = None) -> None:
         nonlocal buffer, last_flush
@@ -652,7 +660,6 @@ def _play_all(client, todo: list[Game], store: ResultStore, outcome: SweepOutcom
 
     with sweep_progress(len(todo), quiet=not progress) as advance:
         try:
-            finished = as_completed(futures)
             while pending:
                 batch = [future for future in finished.next_batch(block=False) if future in pending]
                 for future in batch:
@@ -662,19 +669,32 @@ def _play_all(client, todo: list[Game], store: ResultStore, outcome: SweepOutcom
                     last_done = now
                     continue
                 time.sleep(POLL_S)
-                if now - last_done > LOST_CHECK_S:
+                if min(now - last_done, now - last_lost_check) > LOST_CHECK_S:
+                    last_lost_check = now
                     for future in [f for f in pending if f.status in ("lost", "cancelled")]:
                         record(future, RuntimeError(f"its task was {future.status} and can never complete"))
-                if now - last_done > stall_s:
+                if stall_s is not None and now - last_done > stall_s:
+                    stuck = _executing(client, pending) or list(pending)
                     workers = len(client.scheduler_info()["workers"])
-                    for future in list(pending):
+                    for future in stuck:
                         record(future, TimeoutError(f"no game finished in {stall_s:g} s ({workers} workers left)"))
+                    client.cancel(stuck)
+                    last_done = now
                 if buffer and now - last_flush >= flush_s:
                     store.append(buffer)
                     buffer, last_flush = [], now
         finally:
             store.append(buffer)
-            client.cancel([future for future in futures if not future.done()])
+            client.cancel(list(pending))
+
+
+def _executing(client, pending: set) -> list:
+    """The pending futures whose games a worker is executing now (not those queued behind them)."""
+    def executing(dask_worker) -> list[str]:
+        return [task.key for task in dask_worker.state.executing]
+
+    running = {key for keys in client.run(executing, on_error="ignore").values() for key in keys}
+    return [future for future in pending if future.key in running]
 
 
 @contextmanager
