@@ -248,17 +248,22 @@ def test_tracking_arrival_is_a_delay_law():
             build({"tracking": {"method": "mcmcda", "arrival": bad}})
 
 
-def test_associations_are_frozen_at_the_lag(scene):
-    """Once a report's scan is ``lag`` scans old its association is final: it leaves the window
-    at the next scan, and the published association does not change."""
+def test_an_association_is_final_once_its_scan_leaves_the_window(scene):
+    """A report whose scan has left the window keeps the track id it had then (the chain, conditioned
+    on that past, never moves it; its identity's filter has taken it), while the window's own
+    reports are re-associated every scan."""
     rng = np.random.default_rng(4)
     _, batches, _ = scene(rng, STARTS, 30, p_d=0.9, clutter=3.0)
-    tracker = make_tracker(build({"tracking": {"method": "mcmcda", "mcmcda_lag": 2}}))
-    decided = {}
+    tracker = make_tracker(build({"tracking": {"method": "mcmcda", "lag": 2}}))
+    assert (tracker.window, tracker.lag) == (3, 2)
+    decided, moved = {}, 0
     for k, batch in enumerate(batches):
+        before = dict(tracker.assoc)
         tracker.update(float(k), batch)
-        for u in tracker.frozen:
-            decided.setdefault(u, tracker.assoc.get(u))
-            assert tracker.assoc.get(u) == decided[u]
-        assert all(tracker.positions[u][0] <= k - 2 for u in tracker.frozen)
-    assert len(tracker.frozen) > 50
+        window = set(tracker._in_window.tolist())
+        moved += sum(1 for u in window if u in before and before[u] != tracker.assoc.get(u))
+        for u, (scan, _) in tracker.positions.items():
+            if u not in window:
+                decided.setdefault(u, tracker.assoc.get(u))
+                assert tracker.assoc.get(u) == decided[u] and scan < k - tracker.lag
+    assert sum(i is not None for i in decided.values()) > 50 and moved > 0  # final ones with a track; moved ones

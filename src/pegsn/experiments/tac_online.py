@@ -70,7 +70,7 @@ def run(seed: int, samples: int = 1000) -> dict:
     """One scene: its F1, wall time, targets born and reports."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x7AC]))
     pos, scans, label, born = scene(rng)
-    tracker = MCMCDATracker(model(), window=WINDOW, lag=WINDOW - 1, samples=samples, seed=seed)
+    tracker = MCMCDATracker(model(), window=WINDOW, samples=samples, seed=seed)
     started = time.perf_counter()
     for t in range(SCANS):
         at = scans == t

@@ -15,8 +15,8 @@ Delays (issue 12): the chain scores the reports still in transit with the delay 
 (:attr:`MCMCDATracker.arrival`, the probability that a report ``age`` scans old has arrived:
 the network's eq. (1) in the game, the file's own delays in ``pegsn track``), so a track is
 not ended because its newest reports have not arrived (:meth:`MCMCDAModel.late_terms`); a
-report's association is final once its scan is ``lag`` scans old (:attr:`MCMCDATracker.frozen`),
-and ``window`` and ``lag`` are derived from the delay law unless set (:func:`window_and_lag`).
+report's association is final once its scan leaves the window (``lag = window - 1`` scans old),
+and ``window`` is derived from the delay law unless set (:func:`window_and_lag`).
 
 Output per scan: the tracks whose MAP track has at least ``confirm_hits`` reports (in the
 window and before it, under the same identity) and at most ``max_misses`` scans since its
@@ -59,6 +59,9 @@ DELAY_QUANTILE = 0.99
 GAP_CONFIDENCE = 0.99
 #: the derived d_bar's bounds: the default of a network without delays, and a cap
 D_BAR_MIN, D_BAR_MAX = 3, 10
+#: the longest window, derived or set (``tracking.lag`` <= 59), and the ages of a delay law it reads
+WINDOW_MAX = 60
+AGES = WINDOW_MAX + 1
 
 
 def network_arrival(config: Config, n: int) -> np.ndarray:
@@ -77,7 +80,7 @@ def network_arrival(config: Config, n: int) -> np.ndarray:
     return np.ones(n) if net.p_de <= 0 else nbinom.cdf(delays, hops, 1.0 - net.p_de)
 
 
-def delay_law(config: Config, n: int = 61) -> np.ndarray:
+def delay_law(config: Config, n: int = AGES) -> np.ndarray:
     """(n,) the delay law the tracker assumes: ``tracking.arrival`` (ages past its end arrived), else
     :func:`network_arrival`."""
     given = config.tracking.arrival
@@ -109,16 +112,17 @@ def window_and_lag(config: Config, arrival: np.ndarray | None = None) -> tuple[i
     Unset: max_delay (``tracking.max_delay``, else the first age at which ``arrival``, default
     :func:`delay_law`, reaches ``DELAY_QUANTILE``); window = max(10, max_delay + 2 d_bar + 1):
     by the lag nearly every report of the scan and of the d_bar scans on either side of it
-    (those that can precede or follow it in a track) has arrived."""
+    (those that can precede or follow it in a track) has arrived; at most :data:`WINDOW_MAX`
+    (a report arriving later than that is dropped and counted, ``dropped_reports``)."""
     tr = config.tracking
     max_delay = tr.max_delay
     if max_delay is None:
         cdf = delay_law(config) if arrival is None else np.asarray(arrival)
         reached = np.flatnonzero(cdf >= DELAY_QUANTILE - 1e-12)
         max_delay = int(reached[0]) if len(reached) else len(cdf)
-    window = tr.window if tr.window is not None else min(60, max(10, max_delay + 2 * gap_limit(config, arrival) + 1))
+    window = tr.window if tr.window is not None else min(WINDOW_MAX, max(10, max_delay + 2 * gap_limit(config, arrival) + 1))
     if tr.lag is not None:
-        window = min(window, tr.lag + 1) if tr.window is not None else min(61, tr.lag + 1)
+        window = min(window, tr.lag + 1) if tr.window is not None else tr.lag + 1
     return window, window - 1
 
 
@@ -389,33 +393,33 @@ class FoldChain:
 @dataclass
 class MCMCDATracker:
     """Online multi-scan MCMCDA; see the module docstring. ``assoc`` holds, for every report
-    uid seen, the latest (final, once its scan left the window) track id it was given, and
-    ``positions`` its absolute scan and position; :meth:`final_tracks` reads them. ``settled``
-    holds, per identity, the filter over its reports that left the window."""
+    uid seen, the latest track id it was given (final once its scan left the window: only the
+    window's reports are re-associated), and ``positions`` its absolute scan and position;
+    :meth:`final_tracks` reads them. ``settled`` holds, per identity, the filter over its
+    reports that left the window."""
 
     model: MCMCDAModel
     window: int = 10
-    lag: int = 9
     arrival: np.ndarray | None = None  # (window,) P(arrived) by age in scans; None: every report is on time
     samples: int = 1000
     confirm_hits: int = 3
     max_misses: int = 4
     gate: float = 13.8
     seed: int = 0
-    dropped_stale: int = 0
-    reports: ReportWindow = None
+    reports: ReportWindow | None = None
     identities: TrackIdentities = field(default_factory=TrackIdentities)
     assoc: dict[int, int] = field(default_factory=dict)  # report uid -> track id
-    frozen: set[int] = field(default_factory=set)  # uids whose association is final (older than the lag)
     positions: dict[int, tuple[int, np.ndarray]] = field(default_factory=dict)  # uid -> (scan, pos)
     settled: dict[int, SettledTrack] = field(default_factory=dict)  # track id -> its filter before the window
     _in_window: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    _rng: np.random.Generator = None
+    _rng: np.random.Generator | None = None
     _tracks: list[np.ndarray] = field(default_factory=list)  # the last MAP's tracks (uid arrays)
     _ids: list[int] = field(default_factory=list)  # and their identities
     _folds: dict[int, FoldChain] = field(default_factory=dict)  # track id -> its published folds
 
     def __post_init__(self) -> None:
+        if self.arrival is not None:  # one probability per window scan; ages past the law's end have arrived
+            self.arrival = np.r_[np.asarray(self.arrival, dtype=float), np.ones(self.window)][:self.window]
         if self.reports is None:
             self.reports = ReportWindow(self.window, self.model.scan_period_s)
         if self._rng is None:
@@ -427,20 +431,29 @@ class MCMCDATracker:
         end have arrived) the delay law, default :func:`delay_law`."""
         tr = config.tracking
         arrival = delay_law(config) if arrival is None else np.asarray(arrival, dtype=float)
-        arrival = np.r_[arrival, np.ones(61)][:61]
-        window, lag = window_and_lag(config, arrival)
+        arrival = np.r_[arrival, np.ones(AGES)][:AGES]
+        window, _ = window_and_lag(config, arrival)
         model = model_from_config(config, arrival)
         arrival = arrival[:window]
         if np.all(arrival >= 1.0):
             arrival = None
-        return cls(model, window=window, lag=lag, arrival=arrival, samples=tr.samples,
+        return cls(model, window=window, arrival=arrival, samples=tr.samples,
                    confirm_hits=tr.confirm_hits, max_misses=tr.max_misses, gate=tr.gate, seed=config.sim.seed,
                    **extra)
+
+    @property
+    def lag(self) -> int:
+        """Scans after which a report's association is final: its scan has left the window."""
+        return self.window - 1
+
+    @property
+    def dropped_stale(self) -> int:
+        """Reports that arrived after their scan had left the window (not used)."""
+        return self.reports.dropped_stale
 
     def update(self, t: float, reports: Reports) -> list[Track]:
         """Take the reports that arrived by ``t``; return the confirmed tracks of the new MAP."""
         self.reports.add(t, reports)
-        self.dropped_stale = self.reports.dropped_stale
         uid, scans, pos = self.reports.arrays()
         for u, s, y in zip(uid, scans, pos, strict=True):
             self.positions.setdefault(int(u), (int(s) + self.reports.first, y))
@@ -502,15 +515,13 @@ class MCMCDATracker:
         self.settled = {i: self.settled[i] for i in ids if i in self.settled}
         self._folds = {i: self._folds[i] for i in ids if i in self._folds}
         index = {int(u): k for k, u in enumerate(uid)}
-        for u in uid:  # the window's undecided reports are re-associated: false alarms lose their old id
-            if int(u) not in self.frozen:
-                self.assoc.pop(int(u), None)
+        for u in uid:  # the window's reports are re-associated: false alarms lose their old id
+            self.assoc.pop(int(u), None)
         out = []
         for track_id, track in zip(ids, tracks, strict=True):
             track = track[track >= 0]
             for u in track:
-                if int(u) not in self.frozen:
-                    self.assoc[int(u)] = track_id
+                self.assoc[int(u)] = track_id
             js = np.array([index[int(u)] for u in track], dtype=np.int64)
             js = js[np.argsort(scans[js])]
             before = self.settled.get(track_id)
@@ -528,7 +539,6 @@ class MCMCDATracker:
                 x, P = end.x, end.P
             out.append(Track(track_id=track_id, state=x, covariance=P, t=last * self.model.scan_period_s,
                              age=now - self.identities.born[track_id]))
-        self.frozen.update(int(u) for u, s in zip(uid, scans, strict=True) if first + int(s) <= now - self.lag)
         return sorted(out, key=lambda tr: tr.track_id)
 
     def _fold_window(self, track_id: int, before: SettledTrack, uids: np.ndarray, scans: np.ndarray,
