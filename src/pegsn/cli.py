@@ -142,8 +142,6 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from pegsn.experiments.sweep import EXIT_FAILED_GAMES, GAME_TIMEOUT_S, load_sweep, run_sweep
 
-    if args.extend and not args.resume:
-        raise PegsnError("--extend: only with --resume (it adds seeds to a recorded sweep)")
     sweep = load_sweep(args.sweep, force=args.force)
     out = _out(args.out, Path("runs") / "sweeps" / Path(args.sweep).stem)
     outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,

@@ -262,3 +262,6 @@ def test_extend_without_resume_is_refused_before_anything(tmp_path, capsys):
     assert main(["sweep", str(tmp_path / "s.toml"), "--extend", "--out", str(tmp_path / "o")]) == 2
     assert capsys.readouterr().err.strip() == "pegsn: --extend: only with --resume (it adds seeds to a recorded sweep)"
     assert not (tmp_path / "o").exists()
+    with pytest.raises(PegsnError, match=r"^--extend: only with --resume"):  # the Python API too, not ignored
+        run_sweep(build_sweep(spec()), tmp_path / "p", extend=True, progress=False)
+    assert not (tmp_path / "p").exists()

@@ -578,11 +578,17 @@ def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None, scheduler:
               extend: bool = False) -> SweepOutcome:
     """Play every game of ``sweep`` not yet done in ``out`` and stream the rows to Parquet.
 
-    ``client``: an open ``distributed.Client`` to use (else one is made from ``workers`` /
-    ``scheduler``). ``on_row(row)`` is called on the client for each finished game.
-    ``game_timeout_s``: each game's time limit (None: none). ``extend``: with ``resume``, accept a
-    sweep whose only change is more seeds and play their games.
+    ``client``: an open ``distributed.Client`` to use (else one is made from ``workers`` local
+    processes or the ``scheduler`` address; ``dashboard``: the local cluster's dashboard, on
+    loopback). ``resume``: keep ``out``'s rows, check that they are this sweep's
+    (:func:`check_resume`) and play the rest and the failed; ``extend``: with ``resume``, accept
+    a sweep whose only change is more seeds and play their games. ``game_fn(config) -> metrics``
+    plays one game (default :func:`default_game`), ``game_timeout_s`` its time limit (None:
+    none). ``on_row(row)`` is called on the client for each finished game; rows are flushed to a
+    part every ``flush_rows`` rows or ``flush_s`` seconds; ``progress`` shows a rich bar.
     """
+    if extend and not resume:
+        raise PegsnError("--extend: only with --resume (it adds seeds to a recorded sweep)")
     out = output.check_folder(out)
     if game_timeout_s is not None and not 0 < game_timeout_s <= configuration.DURATION_MAX_S:
         raise PegsnError(f"--game-timeout: must be within (0, {configuration.DURATION_MAX_S:g}] s, got {game_timeout_s}")
