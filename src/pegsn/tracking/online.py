@@ -87,6 +87,12 @@ def delay_law(config: Config, n: int = AGES) -> np.ndarray:
     return network_arrival(config, n) if given is None else np.r_[given, np.ones(n)][:n]
 
 
+def model_p_d(config: Config) -> float:
+    """The detection probability the tracker's model takes: ``network.p_d`` kept inside (0, 1),
+    where eq. (9)'s log(p_d) and log(1 - p_d) are finite."""
+    return min(max(config.network.p_d, 1e-3), 1 - 1e-3)
+
+
 def gap_limit(config: Config, arrival: np.ndarray | None = None) -> int:
     """``tracking.d_bar``, derived where unset: TAC section V-A's d_bar >= log(1 - p_bar) /
     log(1 - p_d), with the reports still in transit counted as misses, since a track reaches
@@ -98,7 +104,7 @@ def gap_limit(config: Config, arrival: np.ndarray | None = None) -> int:
     if config.tracking.d_bar is not None:
         return config.tracking.d_bar
     a = delay_law(config, D_BAR_MAX) if arrival is None else np.r_[arrival, np.ones(D_BAR_MAX)][:D_BAR_MAX]
-    unseen = np.cumprod(1.0 - min(max(config.network.p_d, 1e-3), 1 - 1e-3) * np.asarray(a, dtype=float))
+    unseen = np.cumprod(1.0 - model_p_d(config) * np.asarray(a, dtype=float))
     reached = np.flatnonzero(unseen <= 1.0 - GAP_CONFIDENCE + 1e-12)
     return int(np.clip(reached[0] + 1 if len(reached) else D_BAR_MAX, D_BAR_MIN, D_BAR_MAX))
 
@@ -145,7 +151,7 @@ def model_from_config(config: Config, arrival: np.ndarray | None = None) -> MCMC
         q_std=tr.accel_noise_std,
         r_std=config.r_std,
         v0_std=v0,
-        p_d=min(max(config.network.p_d, 1e-3), 1 - 1e-3),
+        p_d=model_p_d(config),
         p_z=tr.p_z,
         birth_density=tr.birth_rate / area,
         false_alarm_density=max(clutter, 1e-3) / area,
