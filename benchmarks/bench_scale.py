@@ -99,6 +99,7 @@ def play(n: int, seed: int, extra: list[str]) -> dict:
             "wall_per_simulated_s": round(wall / result.duration_s, 5),
             "real_time_factor": round(result.duration_s / wall, 2),
             "captured": len(result.captures), "evaders": result.evaders, "collisions": result.collisions,
+            "tracking_gospa_mean": result.summary()["tracking_gospa_mean"],
             "min_separation": round(float(result.min_separation), 3),
             "share": {layer: round(s / wall, 3) for layer, s in timer.seconds.items()}}
 

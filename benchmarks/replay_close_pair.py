@@ -2,12 +2,13 @@
 
 For the pair of pursuers that came closest, every control step of the ``--before`` seconds up to that
 moment: their separation, and for each of the two its speed, whether it flew a planned trajectory,
-handed over to the capture feedback or flew the plain minimum-time reference (no trajectory: held
-after a capture, or a planner that sent none), its distance from its own plan, the separation
+handed over to the capture feedback or flew the plain minimum-time reference (no plan: held after
+a capture, or a planner that sent none), its distance from its own plan, the separation
 their two plans promised at that time, and, at each scan, what the planner did for it: its
 minimum-time trajectory was clear, it kept its previous plan, or it was searched for (found or not,
-nodes expanded of the budget it was given). Prints JSON lines, then a one-line verdict naming the
-layer where the separation was lost.
+nodes expanded of the budget it was given), with its rank in the planning order and the smallest
+separation of the two plans over their horizon and when. Prints JSON lines, then the pair, the time and
+the smallest separation.
 
     .venv/bin/python benchmarks/replay_close_pair.py --n 50 --seed 1 [--before 4]
 """
@@ -21,6 +22,7 @@ import numpy as np
 from bench_scale import scaled  # the script's folder is on sys.path
 
 from pegsn import config as configuration
+from pegsn.following.mpc import clear_ahead, has_plan
 from pegsn.planning.base import sample_trajectory
 from pegsn.planning.sequential import segment_distances
 from pegsn.sim.game import Game
@@ -50,9 +52,8 @@ def instrument(game: Game) -> dict:
         return references
 
     def controlled(t, state, references):
-        near = follower.near_capture(t, state, references)  # and no other pursuer within the clearance:
-        nearest = np.sort(np.linalg.norm(state[:, None, :2] - state[None, :, :2], axis=-1), axis=1)[:, 1]
-        handover = near & (nearest > follower.handover_clearance)  # MPCFollower.control's hand-over
+        near = follower.near_capture(t, state, references)  # MPCFollower.control's hand-over:
+        handover = near & clear_ahead(state, follower.handover_clearance, follower.handover_s)
         u = control(t, state, references)
         log["steps"].append({"t": t, "state": state.copy(), "references": references, "handover": handover})
         return u
@@ -74,9 +75,9 @@ def moments(log: dict, search, before: float, dt: float) -> tuple[list[dict], di
         s = log["steps"][step]
         t, refs = s["t"], s["references"]
         row = {"t": round(t, 2), "gap": round(float(gap[step, i, j]), 3)}
+        planned = has_plan(refs)
         for who in (i, j):
-            has_plan = refs.trajectory is not None and refs.track_id[who] >= 0
-            mode = "handover" if s["handover"][who] else ("plan" if has_plan else "min-time")
+            mode = "handover" if s["handover"][who] else ("plan" if planned[who] else "min-time")
             entry = {"mode": mode, "speed": round(float(np.linalg.norm(s["state"][who, 2:])), 2),
                      "track": int(refs.track_id[who])}
             if refs.trajectory is not None:
