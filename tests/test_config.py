@@ -203,3 +203,20 @@ def test_an_unknown_key_names_the_nearest_valid_ones():
         config.load(overrides=["tracking.mehod=gnn"])
     with pytest.raises(PegsnError, match=r"the keys of sim are seed, duration_s"):
         config.load(overrides=["sim.xyzzy=1"])
+
+
+def test_an_unset_tracker_is_the_hierarchical_chain_from_the_measured_node_count_on(tmp_path):
+    """``tracking.method`` unset: ``mcmcda`` below ``HIERARCHICAL_FROM_NODES`` nodes, ``mcmcda-hierarchical``
+    from it on (its own keys then taken too); a method set by name is kept at any size, and the choice
+    survives a TOML round trip. Fails against a threshold off by one node either way."""
+    limit = config.HIERARCHICAL_FROM_NODES
+    assert config.load(overrides=[f"network.n_nodes={limit - 1}"]).tracking.method == "mcmcda"
+    chosen = config.load(overrides=[f"network.n_nodes={limit}"], force=True)
+    assert chosen.tracking.method == "mcmcda-hierarchical" and chosen.tracking.overlap == 10.0
+    assert config.load(overrides=[f"network.n_nodes={limit}", "tracking.method=mcmcda"], force=True).tracking.method == "mcmcda"
+    assert config.load(overrides=[f"network.n_nodes={limit}", "tracking.gate=9"], force=True).tracking.method == \
+        "mcmcda-hierarchical"
+    assert config.load().tracking.method == "mcmcda"
+    path = tmp_path / "big.toml"
+    path.write_text(chosen.to_toml())
+    assert config.load(path, force=True) == chosen

@@ -219,10 +219,20 @@ class SearchConfig(_Section):
     reach_s: float = Field(20.0, gt=0, le=DURATION_MAX_S, description="local-max: cells a pursuer reaches from rest within this [s]")
 
 
+HIERARCHICAL_FROM_NODES = 1600
+"""Sensor nodes from which an unset ``tracking.method`` is ``mcmcda-hierarchical``. In the N v N games
+of ``benchmarks/bench_hierarchical.py`` (30 s, 400 N / 5 nodes) its tracking time over the flat
+chain's was 1.87 at 400 nodes, 1.36 at 800, 0.89 at 1,600, 0.45 at 4,000, 0.08 at 8,000 and 0.16 at
+16,000, at a mean GOSPA between 1% better (1,600) and 2.2% worse (16,000) and as many captures or
+more (issue 14)."""
+
+
 class TrackingConfig(_Section):
     """The keys every tracker takes; a method's own keys are in its model (:class:`MCMCDATracking`)."""
 
-    method: str = Field("mcmcda", description="a registered tracker: gnn, mcmcda, mcmcda-hierarchical or a plug-in's")
+    method: str = Field("mcmcda", description=(
+        "a registered tracker: gnn, mcmcda, mcmcda-hierarchical or a plug-in's; left unset, mcmcda, and "
+        f"mcmcda-hierarchical from {HIERARCHICAL_FROM_NODES:,} network.n_nodes on"))
     accel_noise_std: float = Field(0.15, gt=0, le=ACCEL_MAX, description="the tracker's sqrt(Q), eq. (22)")
     measurement_noise_std: float | None = Field(None, gt=0, le=LENGTH_MAX_M, description="sqrt(R); default r_s / 4")
     gate: float = Field(13.8, gt=0, le=GAIN_MAX, description="chi-square gate on the innovation (2 dof)")
@@ -484,6 +494,20 @@ class Config(_Section):
     control: SerializeAsAny[ControlConfig] = RobustControl()
     orbit: OrbitConfig = OrbitConfig()
     link: LinkConfig = LinkConfig()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _tracker_for_the_network(cls, data: Any) -> Any:
+        """``tracking.method`` left unset: ``mcmcda-hierarchical`` from :data:`HIERARCHICAL_FROM_NODES`
+        sensor nodes on, else ``mcmcda``."""
+        if not isinstance(data, dict):
+            return data
+        tracking, network = data.get("tracking", {}), data.get("network", {})
+        if isinstance(tracking, dict) and "method" not in tracking and isinstance(network, dict):
+            nodes = network.get("n_nodes", NetworkConfig.model_fields["n_nodes"].default)
+            if isinstance(nodes, int) and nodes >= HIERARCHICAL_FROM_NODES:
+                return {**data, "tracking": {**tracking, "method": "mcmcda-hierarchical"}}
+        return data
 
     @field_validator(*SECTIONS, mode="wrap")
     @classmethod
