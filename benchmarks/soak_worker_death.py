@@ -7,10 +7,12 @@ still ends with every game recorded once. On a loaded machine it once hung insid
 pass or fail, within the test's own 300 s limit. Each run is a fresh ``pytest`` process (a fresh
 cluster), with ``--busy`` burner processes spinning on the CPU meanwhile (default one per core).
 
-Prints JSON: runs, passed (the goal is all of them), each run's outcome and wall time, the load
-average before and after. Run it niced, so that it yields to everyone else's work:
+Prints JSON: runs, passed (the goal is all of them), each run's outcome, wall time and load, the
+whole pytest output of every run that did not pass (so a failure says why), and the nice level
+the soak ran at. The burners are its children, at its nice level: run it niced, so that it yields
+to everyone else's work while the test and its load compete as equals:
 
-    nice -n 19 .venv/bin/python benchmarks/soak_worker_death.py [--runs 20] [--busy N]
+    nice -n 10 .venv/bin/python benchmarks/soak_worker_death.py [--runs 20] [--busy N]
 """
 
 from __future__ import annotations
@@ -37,17 +39,26 @@ def burn(stop) -> None:
         sum(i * i for i in range(10_000))
 
 
+def text_of(stream: str | bytes | None) -> str:
+    return stream.decode(errors="replace") if isinstance(stream, bytes) else stream or ""
+
+
 def run_once() -> dict:
-    """One pytest process on the test; its outcome (passed, failed or hung) and wall time."""
-    start = time.perf_counter()
+    """One pytest process on the test: its outcome (passed, failed or hung), wall time and load.
+
+    A run that did not pass keeps its whole output (stdout, then stderr) under ``output``.
+    """
+    start, load = time.perf_counter(), os.getloadavg()[0]
     try:
         done = subprocess.run([sys.executable, "-m", "pytest", TEST, "-q", "-p", "no:cacheprovider"], cwd=ROOT,
                               capture_output=True, text=True, timeout=RUN_LIMIT_S)
-        outcome = "passed" if done.returncode == 0 else "failed"
-        tail = done.stdout.strip().splitlines()[-1:] if done.returncode else []
-    except subprocess.TimeoutExpired:
-        outcome, tail = "hung", []
-    return {"outcome": outcome, "wall_s": round(time.perf_counter() - start, 1), "tail": tail}
+        outcome, stdout, stderr = "passed" if done.returncode == 0 else "failed", done.stdout, done.stderr
+    except subprocess.TimeoutExpired as hung:
+        outcome, stdout, stderr = "hung", text_of(hung.stdout), text_of(hung.stderr)
+    run = {"outcome": outcome, "wall_s": round(time.perf_counter() - start, 1), "load_1min_at_start": round(load, 2)}
+    if outcome != "passed":
+        run["output"] = stdout + stderr
+    return run
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,9 +81,10 @@ def main(argv: list[str] | None = None) -> int:
         for burner in burners:
             burner.join(timeout=5)
     print(json.dumps({"test": TEST, "runs": len(runs), "passed": sum(r["outcome"] == "passed" for r in runs),
-                      "goal": args.runs, "busy_processes": args.busy, "cpus": os.cpu_count(),
+                      "goal": args.runs, "busy_processes": args.busy, "cpus": os.cpu_count(), "nice": os.nice(0),
                       "load_1min_before": round(load_before, 2), "load_1min_after": round(os.getloadavg()[0], 2),
                       "wall_s": [r["wall_s"] for r in runs],
+                      "load_1min": [r["load_1min_at_start"] for r in runs],
                       "not_passed": [dict(run=k, **r) for k, r in enumerate(runs) if r["outcome"] != "passed"]},
                      indent=2))
     return 0

@@ -15,8 +15,8 @@ from distributed import Client, LocalCluster
 from pegsn.cli import main
 from pegsn.errors import PegsnError
 import pegsn
-from pegsn.experiments.sweep import (SweepSpec, build_sweep, check_versions, dask_client, default_game, flatten,
-                                    load_sweep, run_sweep)
+from pegsn.experiments.sweep import (STALL_GRACE_S, SweepSpec, build_sweep, check_versions, dask_client, default_game,
+                                    flatten, load_sweep, run_sweep)
 
 SHORT = {"sim.duration_s": 30, "evaders.count": 2, "pursuers.count": 2, "pursuers.model": "double-integrator"}
 
@@ -211,12 +211,25 @@ def die_the_first_time(config, marker: str):
     return default_game(config)
 
 
+#: The worker-death test's deadline (pytest-timeout) and its games' time limit [s]. Both are wall time, as
+#: the sweep's limits must be: a hung game may wait without using any CPU, and the client sees only wall
+#: time. Each game here takes under 1 s of CPU, so 150 s stops a progressing game only below 1% of a core,
+#: where the test's 16 s of CPU could not end within 300 s anyway; and the sweep gives up on futures once
+#: no game ends for 150 + STALL_GRACE_S = 270 s, inside the deadline, so the test fails rather than hangs.
+KILLED_WORKER_DEADLINE_S, KILLED_WORKER_GAME_TIMEOUT_S = 300, 150.0
+
+
+@pytest.mark.timeout(KILLED_WORKER_DEADLINE_S)
 def test_a_killed_worker_s_games_are_retried_elsewhere_and_recorded_once(tmp_path, two_processes):
+    """Fails against a sweep that loses the killed worker's game (the dead task recorded as failed, or given
+    up while it is rescheduled) and against one that plays it twice (the client resubmitting the games of a
+    worker that died while the scheduler retries them): both checked by planting each in ``sweep.py``."""
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this module
     sweep = build_sweep(spec(seeds=4))
     marker = tmp_path / "died"
-    # cannot hang: a game stops after 60 s, and the sweep gives up on futures once none ends for 180 s
-    outcome = run_sweep(sweep, tmp_path / "out", client=two_processes, progress=False, game_timeout_s=60,
+    assert KILLED_WORKER_GAME_TIMEOUT_S + STALL_GRACE_S < KILLED_WORKER_DEADLINE_S
+    outcome = run_sweep(sweep, tmp_path / "out", client=two_processes, progress=False,
+                        game_timeout_s=KILLED_WORKER_GAME_TIMEOUT_S,
                         game_fn=functools.partial(die_the_first_time, marker=str(marker)))
     assert marker.read_text().isdigit()  # a worker process did die in the middle of a game
     assert (outcome.played, outcome.failed) == (8, 0), outcome.errors
