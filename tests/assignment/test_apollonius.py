@@ -210,6 +210,14 @@ def test_a_ray_along_the_bisector_or_a_pursuer_on_the_evader_raise_no_numpy_warn
         assert np.isinf(dominance(np.zeros(2), np.zeros((1, 2)), 1.0, 4)[0]).all()
 
 
+@pytest.mark.parametrize("ratio", [0.8, 1.5])
+def test_a_pursuer_on_the_evader_has_no_crossing_at_a_positive_distance(ratio):
+    """Unequal speeds, ``d = 0``: both roots of the quadratic are 0, and the crossing is the least
+    ``r > 0``, so none (killed mutant: ``candidates >= 0``, which gives a region of radius 0)."""
+    with np.errstate(all="raise"):
+        assert np.isinf(crossing(np.zeros(2), np.zeros((1, 2)), ratio, directions(8))).all()
+
+
 def test_assigned_pursuers_are_never_moved_even_to_evader_0():
     """Pursuer 0 chases evader 0 but owns most of evader 1's boundary: it is not free, so it stays."""
     evaders = np.array([[50.0, 50.0], [80.0, 50.0]])

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from pegsn.assignment.base import fewest_unreachable
+from pegsn.assignment.base import fewest_unreachable, min_sum
 
 
 def brute_force(c):
@@ -44,3 +44,14 @@ def test_a_nan_or_minus_inf_cost_is_refused_in_the_documented_line(bad):
     with pytest.raises(PegsnError) as caught:
         cost_matrix([[1.0, bad]])
     assert str(caught.value) == "cost: entries must be finite or +inf (unreachable), got NaN or -inf"
+
+
+def test_min_sum_falls_back_to_the_fewest_unreachable_pairs_when_no_complete_assignment_is_finite():
+    """Pursuer 0 reaches nobody: scipy refuses the matrix as infeasible, and min_sum returns the
+    assignment with one inf pair and the least finite sum (pursuer 1 on evader 0, 1 s), as every
+    permutation says (killed mutant: the fallback called without the matrix)."""
+    c = np.array([[np.inf, np.inf], [1.0, 2.0]])
+    rows, cols = min_sum(c)
+    picked = c[rows, cols]
+    assert rows.tolist() == [0, 1] and cols.tolist() == [1, 0]
+    assert (int(np.isinf(picked).sum()), float(picked[np.isfinite(picked)].sum())) == brute_force(c) == (1, 1.0)

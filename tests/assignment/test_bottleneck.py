@@ -89,7 +89,7 @@ def test_all_unreachable_assignments_use_fewest_inf_pairs():
 
 
 def test_unknown_tie_break_is_a_user_error():
-    with pytest.raises(PegsnError, match="tie_break"):
+    with pytest.raises(PegsnError, match=r"^tie_break: must be one of none, min-sum, lexicographic, got 'fastest'$"):
         bottleneck(np.ones((2, 2)), "fastest")
 
 

@@ -85,3 +85,14 @@ def test_more_tracks_than_pursuers_keep_their_repair():
     assert keeper.step(1.0, np.array([[3.0, 2.0, 8.0], [8.0, 8.0, 6.0]]), np.array([0, 1, 2])).tolist() == [0, 2]
     assert keeper.step(2.0, np.array([[3.0, 2.0], [8.0, 1.0]]), np.array([0, 1])).tolist() == [0, 1]
     assert keeper.log[-1] == Reassignment(2.0, 1, 2, 1, "lost")
+
+
+def test_a_pursuer_numbered_past_the_track_count_keeps_its_live_track():
+    """Three pursuers, two tracks: pursuer 2 holds track 11 and keeps it while the fresh solution
+    (pursuer 1 on it, 2 s against 3 s) does not beat the margin (killed mutant: the live pairs
+    filtered by ``i < number of tracks``, which drops pursuer 2's and re-solves its track)."""
+    ids = np.array([10, 11])
+    keeper = AssignmentKeeper(bottleneck, margin=5.0)
+    assert keeper.step(0.0, np.array([[1.0, 9.0], [9.0, 9.0], [9.0, 1.0]]), ids).tolist() == [0, -1, 1]
+    assert keeper.step(1.0, np.array([[1.0, 9.0], [9.0, 2.0], [9.0, 3.0]]), ids).tolist() == [0, -1, 1]
+    assert keeper.current == {0: 10, 2: 11} and len(keeper.log) == 2
