@@ -4,7 +4,7 @@ The test (``tests/experiments/test_sweep.py::test_a_killed_worker_s_games_are_re
 recorded_once``) kills a Dask worker process in the middle of a game and checks that the sweep
 still ends with every game recorded once. On a loaded machine it once hung inside
 ``as_completed``; the sweep now gives up on futures that cannot complete, so every run must end,
-pass or fail, within the test's own 300 s limit. Each run is a fresh ``pytest`` process (a fresh
+pass or fail, within the test's own limit (600 s). Each run is a fresh ``pytest`` process (a fresh
 cluster), with ``--busy`` burner processes spinning on the CPU meanwhile (default one per core).
 
 Prints JSON: runs, passed (the goal is all of them), each run's outcome, wall time and load, the
@@ -29,8 +29,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 TEST = ("tests/experiments/test_sweep.py::"
         "test_a_killed_worker_s_games_are_retried_elsewhere_and_recorded_once")
-#: A run still going this long after its start is counted as hung (pytest's own limit is 300 s).
-RUN_LIMIT_S = 420
+#: A run still going this long after its start is counted as hung (the test's own limit is 600 s).
+RUN_LIMIT_S = 720
 
 
 def burn(stop) -> None:

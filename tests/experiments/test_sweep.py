@@ -213,10 +213,12 @@ def die_the_first_time(config, marker: str):
 
 #: The worker-death test's deadline (pytest-timeout) and its games' time limit [s]. Both are wall time, as
 #: the sweep's limits must be: a hung game may wait without using any CPU, and the client sees only wall
-#: time. Each game here takes under 1 s of CPU, so 150 s stops a progressing game only below 1% of a core,
-#: where the test's 16 s of CPU could not end within 300 s anyway; and the sweep gives up on futures once
-#: no game ends for 150 + STALL_GRACE_S = 270 s, inside the deadline, so the test fails rather than hangs.
-KILLED_WORKER_DEADLINE_S, KILLED_WORKER_GAME_TIMEOUT_S = 300, 150.0
+#: time. The test takes about 16 s of CPU (three processes start, one restarts, 16 games), and 286 s of
+#: wall time at a load of 10 on 2 cores, so its deadline is 600 s. Each game takes under 1 s of CPU, so
+#: 300 s stops a progressing game only below 0.3% of a core, where the test could not end in 600 s
+#: anyway; and the sweep gives up on futures once no game ends for 300 + STALL_GRACE_S = 420 s, inside the
+#: deadline, so the test fails rather than hangs.
+KILLED_WORKER_DEADLINE_S, KILLED_WORKER_GAME_TIMEOUT_S = 600, 300.0
 
 
 @pytest.mark.timeout(KILLED_WORKER_DEADLINE_S)
