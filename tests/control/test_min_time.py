@@ -213,7 +213,7 @@ def test_time_to_capture_shapes_and_per_axis_bounds():
     np.testing.assert_array_equal(time_to_capture(e, v, 1.0), axis_time(e, v, 1.0).max(axis=-1))
 
 
-@pytest.mark.parametrize("u_max", [0.0, -1.0, np.inf, np.nan, [1.0, 0.0]])
+@pytest.mark.parametrize("u_max", [0.0, -1.0, np.inf, np.nan, [1.0, 0.0], [1.0, np.inf], [np.nan, 1.0]])
 def test_bad_bound_is_a_user_error(u_max):
     with pytest.raises(PegsnError, match="u_max"):
         time_to_capture(np.ones((1, 2)), np.ones((1, 2)), u_max)
@@ -285,3 +285,55 @@ def test_the_curve_tolerance_reaches_the_per_axis_time():
     e, v = np.array([[-0.9, 0.0]]), np.array([[1.0, 0.0]])
     assert time_to_capture(e, v, 0.5, rtol=0.5)[0] == pytest.approx(2.0)
     assert time_to_capture(e, v, 0.5)[0] == pytest.approx(float(axis_time(-0.9, 1.0, 0.5))) != pytest.approx(2.0)
+
+
+def test_shapes_broadcast_like_numpy_and_integers_count_as_floats():
+    """Each entry is the time of its own (e, v, U), checked against ruckig, whatever the shapes (a bound
+    per axis against (n, 1) errors, a scalar v against a vector e, and the reverse); integer inputs give
+    the float results. Killed mutants: ``_broadcast``'s shortcut taken for shapes that need broadcasting,
+    and integer arrays kept as integers (the in-place float arithmetic then fails)."""
+    e, v, u = np.array([[-3.0], [0.5], [2.0]]), np.array([[1.0], [-2.0], [0.0]]), np.array([0.5, 2.0])
+    expected = np.array([[ruckig_time(e[i, 0], v[i, 0], u[j]) for j in range(2)] for i in range(3)])
+    np.testing.assert_allclose(axis_time(e, v, u), expected, rtol=1e-9)
+    np.testing.assert_allclose(axis_time(e[:, 0], 1.5, 2.0), [ruckig_time(x, 1.5, 2.0) for x in e[:, 0]], rtol=1e-9)
+    np.testing.assert_allclose(axis_time(-1.5, v[:, 0], 0.5), [ruckig_time(-1.5, x, 0.5) for x in v[:, 0]],
+                               rtol=1e-9)
+    np.testing.assert_array_equal(axis_time([3, -2, 0], [1, 0, -4], 2), axis_time([3.0, -2.0, 0.0], [1.0, 0.0, -4.0], 2.0))
+    np.testing.assert_array_equal(bang_bang([[3, -2]], [[1, 0]], [2, 1]), bang_bang([[3.0, -2.0]], [[1.0, 0.0]], [2.0, 1.0]))
+
+
+def corrected_13(e: float, v: float, u: float) -> float:
+    """(13) as printed in the module docstring (corrected form, errata 1), with no band around the curve."""
+    s = 2 * u * e + v * abs(v)
+    return (v + np.sqrt(2 * v * v + 4 * u * e)) / u if s > 0 else (-v + np.sqrt(2 * v * v - 4 * u * e)) / u
+
+
+def at_band_ratio(k: float, side: float, v: float, u: float, rtol: float) -> float:
+    """The e < 0 with ``s = side * k * tol``, tol = rtol (2 U |e| + v^2): both are linear in e."""
+    e = (side * k * rtol * v * v - v * abs(v)) / (2 * u * (1 + side * k * rtol))
+    assert e < 0
+    return e
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_band_around_the_curve_is_rtol_of_2_u_abs_e_plus_v_squared_with_a_ramp_to_twice_that(side):
+    """With rtol = 0.1 (so the band is wide) at v = 4, U = 2 (|e| near 4, so 2 U |e|, 2 U and |e| / 2U all
+    differ): within the band (|s| = 0.95 tol) the time is the curve's |v| / U and the law brakes with
+    -U sign(v); just past it (1.05 tol) and just inside twice it (1.95 tol) the time lies strictly between
+    the curve's and (13)'s, and the law is -U sign(s); past twice the band (2.05 tol) it is (13) exactly.
+    Killed mutants: each term of the band changed (2 U -> 3 U or 2 / U, |e| dropped, + v^2 -> - v^2, rtol
+    alone) and the ramp's slope or floor changed."""
+    v, u, rtol = 4.0, 2.0, 0.1
+    curve = v / u
+    for k, where in ((0.95, "band"), (1.05, "ramp"), (1.95, "ramp"), (2.05, "exact")):
+        e = at_band_ratio(k, side, v, u, rtol)
+        t, exact = float(axis_time(e, v, u, rtol=rtol)), corrected_13(e, v, u)
+        law = float(bang_bang(e, v, u, rtol=rtol))
+        if where == "band":
+            assert t == pytest.approx(curve, rel=1e-12) and law == -u
+        else:
+            assert law == -u * side
+        if where == "ramp":
+            assert min(curve, exact) + 1e-3 < t < max(curve, exact) - 1e-3
+        if where == "exact":
+            assert t == pytest.approx(exact, rel=1e-12) and abs(exact - curve) > 0.05
