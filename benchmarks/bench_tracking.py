@@ -18,6 +18,10 @@ p_d and clutter density. GOSPA (c = 10, alpha = 2) at p = 1 and p = 2, on confir
 each scan (propagated to the scan time), from scan 5 on, averaged over the runs; runs are
 paired (same targets and reports for every tracker).
 
+Stone Soup's multi-frame assignment (:func:`run_stonesoup_mfa`, with a track initiation and
+deletion of our own, which Stone Soup lacks for it) is the multi-scan opponent of
+``bench_tracking_delay.py``.
+
 Speed: milliseconds per scan of each tracker in the same process; ``ratio`` = MCMCDA / JPDA.
 Scaling: MCMCDA ms per scan with 10, 50, 100 targets (1 false alarm per target per scan in a
 region scaled to keep the density of the dense scenario).
@@ -87,6 +91,38 @@ def run_pegsn(method: str, batches, p_d, clutter, size):
     return out, (time.perf_counter() - started) / len(batches)
 
 
+T0 = datetime.datetime(2025, 1, 1)  # Stone Soup's clock at scan 0
+
+
+def _stonesoup_models():
+    """Stone Soup's models of the scenes: (measurement, predictor, updater), the continuous
+    white-noise ``ConstantVelocity`` with q = 0.15 and r = 1.25 m (the module docstring)."""
+    from stonesoup.models.measurement.linear import LinearGaussian
+    from stonesoup.models.transition.linear import CombinedLinearGaussianTransitionModel, ConstantVelocity
+    from stonesoup.predictor.kalman import KalmanPredictor
+    from stonesoup.updater.kalman import KalmanUpdater
+
+    transition = CombinedLinearGaussianTransitionModel([ConstantVelocity(0.15**2), ConstantVelocity(0.15**2)])
+    measurement = LinearGaussian(ndim_state=4, mapping=(0, 2), noise_covar=np.eye(2) * 1.25**2)
+    return measurement, KalmanPredictor(transition), KalmanUpdater(measurement)
+
+
+def _stonesoup_scans(batches, measurement) -> list[tuple[datetime.datetime, list]]:
+    """Every report as a Stone Soup ``Detection`` at its sensing scan, on time: (time, detections) per
+    scan, each scan's in the order of their positions (so the same reports arriving in another order
+    give the same input)."""
+    from stonesoup.types.detection import Detection
+
+    by_scan: dict[int, list] = {k: [] for k in range(len(batches))}
+    for batch in batches:
+        for y, s in zip(batch.position, batch.t_sensed, strict=True):
+            by_scan[int(s)].append(tuple(y))
+    return [(T0 + datetime.timedelta(seconds=k),
+             [Detection(np.array([[x], [y]]), timestamp=T0 + datetime.timedelta(seconds=k),
+                        measurement_model=measurement) for x, y in sorted(by_scan[k])])
+            for k in range(len(batches))]
+
+
 def run_stonesoup(kind: str, batches, p_d, clutter_density):
     from stonesoup.dataassociator.neighbour import GNNWith2DAssignment
     from stonesoup.dataassociator.probability import JPDA
@@ -95,24 +131,11 @@ def run_stonesoup(kind: str, batches, p_d, clutter_density):
     from stonesoup.hypothesiser.probability import PDAHypothesiser
     from stonesoup.initiator.simple import MultiMeasurementInitiator
     from stonesoup.measures import Mahalanobis
-    from stonesoup.models.measurement.linear import LinearGaussian
-    from stonesoup.models.transition.linear import CombinedLinearGaussianTransitionModel, ConstantVelocity
-    from stonesoup.predictor.kalman import KalmanPredictor
     from stonesoup.tracker.simple import MultiTargetMixtureTracker, MultiTargetTracker
-    from stonesoup.types.detection import Detection
     from stonesoup.types.state import GaussianState
-    from stonesoup.updater.kalman import KalmanUpdater
 
-    t0 = datetime.datetime(2025, 1, 1)
-    transition = CombinedLinearGaussianTransitionModel([ConstantVelocity(0.15**2), ConstantVelocity(0.15**2)])
-    measurement = LinearGaussian(ndim_state=4, mapping=(0, 2), noise_covar=np.eye(2) * 1.25**2)
-    predictor, updater = KalmanPredictor(transition), KalmanUpdater(measurement)
-    by_scan: dict[int, set] = {k: set() for k in range(len(batches))}
-    for batch in batches:
-        for y, s in zip(batch.position, batch.t_sensed, strict=True):
-            when = t0 + datetime.timedelta(seconds=float(s))
-            by_scan[int(s)].add(Detection(np.array([[y[0]], [y[1]]]), timestamp=when, measurement_model=measurement))
-    detector = [(t0 + datetime.timedelta(seconds=k), by_scan[k]) for k in range(len(batches))]
+    measurement, predictor, updater = _stonesoup_models()
+    detector = [(when, set(detections)) for when, detections in _stonesoup_scans(batches, measurement)]
     gate_hyp = DistanceHypothesiser(predictor, updater, Mahalanobis(), missed_distance=3)
     initiator = MultiMeasurementInitiator(
         prior_state=GaussianState(np.zeros((4, 1)), np.diag([1.25**2, 0.6**2, 1.25**2, 0.6**2])),
@@ -129,6 +152,106 @@ def run_stonesoup(kind: str, batches, p_d, clutter_density):
     out, started = [], time.perf_counter()
     for when, tracks in tracker:
         est = [predictor.predict(tr.state, timestamp=when).state_vector.ravel()[[0, 2]] for tr in tracks]
+        out.append(np.array(est).reshape(-1, 2))
+    return out, (time.perf_counter() - started) / len(batches)
+
+
+def _associate_with_best(associator, tracks: list, detections: list, when) -> tuple[dict, dict[int, list]]:
+    """``associator.associate`` (an ``MFADataAssociator``) and the best global hypothesis it found:
+    track index -> the tag (report indices + 1 by scan) of the hypothesis chosen for it.
+
+    Stone Soup keeps the best hypothesis to itself (it only prunes with it), so it is read at the
+    pruning call."""
+    from unittest import mock
+
+    import stonesoup.dataassociator.mfa as mfa
+
+    prune, chosen = mfa.prune_hypotheses, {}
+
+    def record(best, hyps):
+        chosen.update((h.trackID, list(h.measHistory)) for h in best if not h.isDummy)
+        return prune(best, hyps)
+
+    with mock.patch.object(mfa, "prune_hypotheses", record):
+        return associator.associate(tracks, detections, when), chosen
+
+
+def run_stonesoup_mfa(batches, p_d, clutter_density, window: int, *, v_bar: float = 5.6, confirm: int = 5,
+                      delete_after: int = 4, components: int = 64):
+    """Stone Soup's multi-frame assignment (``MFADataAssociator``, an N-scan MHT with ``slide_window =
+    window``) over ``MFAHypothesiser(PDAHypothesiser)``, handed the reports on time at their sensing scans.
+
+    Each track is a Gaussian mixture of ``TaggedWeightedGaussianState`` components, one per
+    association history (its tag: the index + 1 of its report at each scan, 0 for none); the
+    association keeps the components that agree with the best global hypothesis ``window`` scans
+    back, and each scan every component is updated with its report (or predicted on a miss). The
+    hypothesiser's weights are left unnormalised, so a component's weight is its likelihood ratio
+    against clutter, which the assignment compares across tracks. Stone Soup has no initiator or
+    deleter for such tracks; ours, set like GNN's and JPDA's:
+
+    * initiation: two reports of consecutive scans that the best global hypothesis leaves out, at
+      most ``v_bar`` apart (one-to-one, nearest first by ``linear_sum_assignment``), start a track
+      of one component: the newer position, the two-point velocity and its covariance;
+    * deletion: a track whose chosen hypothesis has no report in its last ``delete_after`` scans;
+    * a mixture keeps its ``components`` heaviest components and always the chosen one (so the
+      next window's assignment stays feasible: the chosen hypotheses, each continued by a miss,
+      are a solution);
+    * output: the chosen component of each track with at least ``confirm`` reports.
+
+    ``v_bar`` is MCMCDA's neighbourhood speed on the delay benchmark's scene; ``confirm`` and
+    ``delete_after`` were tuned on its seeds 100-102 at window 10 (mean GOSPA, c = 10, p = 1):
+    (3, 4) 14.7, (4, 4) 11.9, (4, 3) 11.8, (5, 3) 10.7, (5, 4) 10.4; fewer confirmations let the
+    assignment's clutter tracks through.
+    """
+    from scipy.optimize import linear_sum_assignment
+    from stonesoup.dataassociator.mfa import MFADataAssociator
+    from stonesoup.hypothesiser.mfa import MFAHypothesiser
+    from stonesoup.hypothesiser.probability import PDAHypothesiser
+    from stonesoup.types.mixture import GaussianMixture
+    from stonesoup.types.numeric import Probability
+    from stonesoup.types.state import TaggedWeightedGaussianState
+    from stonesoup.types.track import Track
+    from stonesoup.types.update import GaussianMixtureUpdate
+
+    measurement, predictor, updater = _stonesoup_models()
+    hypothesiser = MFAHypothesiser(PDAHypothesiser(predictor, updater, clutter_spatial_density=clutter_density,
+                                                   prob_detect=p_d, prob_gate=0.99, normalise=False))
+    associator = MFADataAssociator(hypothesiser, slide_window=window)
+    r2 = 1.25**2
+    start_P = np.zeros((4, 4))
+    start_P[:2, :2] = start_P[2:, 2:] = [[r2, r2], [r2, 2 * r2]]  # a position and the two-point velocity over 1 s
+
+    tracks: list = []  # (track, the component its chosen hypothesis ends in)
+    free_before: list[tuple[int, np.ndarray]] = []  # (index, position) of the last scan's reports left out
+    out, started = [], time.perf_counter()
+    for when, detections in _stonesoup_scans(batches, measurement):
+        associations, chosen = _associate_with_best(associator, [t for t, _ in tracks], detections, when)
+        updated = []
+        for k, (track, hypotheses) in enumerate(associations.items()):
+            kept = sorted(hypotheses, key=lambda h: -float(h.prediction.weight))
+            mine = next(h for h in kept if list(h.prediction.tag) == chosen[k])
+            kept = [mine] + [h for h in kept[:components] if h is not mine]
+            parts = [updater.update(h) if h else h.prediction for h in kept]
+            track.append(GaussianMixtureUpdate(components=parts, hypothesis=hypotheses))
+            if any(chosen[k][-delete_after:]):
+                updated.append((track, parts[0]))
+        tracks = updated
+        held = {c.tag[-1] - 1 for _, c in tracks}
+        free = [(i, d.state_vector.ravel()) for i, d in enumerate(detections) if i not in held]
+        if free_before and free:
+            gap = np.linalg.norm(np.array([y for _, y in free])[None] - np.array([y for _, y in free_before])[:, None],
+                                 axis=-1)
+            pairs = [(a, b) for a, b in zip(*linear_sum_assignment(np.where(gap <= v_bar, gap, 1e9)), strict=True)
+                     if gap[a, b] <= v_bar]
+            for a, b in pairs:
+                (i0, y0), (i1, y1) = free_before[a], free[b]
+                x = np.array([[y1[0]], [y1[0] - y0[0]], [y1[1]], [y1[1] - y0[1]]])
+                start = TaggedWeightedGaussianState(x, start_P, timestamp=when, weight=Probability(1),
+                                                    tag=[i0 + 1, i1 + 1])
+                tracks.append((Track([GaussianMixture([start])]), start))
+            free = [f for b, f in enumerate(free) if b not in {b for _, b in pairs}]
+        free_before = free
+        est = [c.state_vector.ravel()[[0, 2]] for _, c in tracks if np.count_nonzero(c.tag) >= confirm]
         out.append(np.array(est).reshape(-1, 2))
     return out, (time.perf_counter() - started) / len(batches)
 

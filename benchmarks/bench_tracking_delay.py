@@ -1,4 +1,4 @@
-"""MCMCDA under late reports against Stone Soup's GNN and JPDA handed the same reports on time.
+"""MCMCDA under late reports against Stone Soup's GNN, JPDA and MFA handed the same reports on time.
 
 Scene (issue 12): 8 targets of model (22) (q = 0.05) in two crossing groups in [0, 100]^2, 40
 scans of 1 s, p_d = 0.85, 6 false alarms per scan, r = 1.25 m; each report is delayed by a
@@ -7,7 +7,12 @@ negative-binomial number of scans (2 successes, mean ``delay`` = 0, 1, 2, 4). pe
 scene's p_d and clutter) runs ``offline`` (the final estimate of the whole file) and
 ``online`` (the tracks the base station published at each scan, from the reports that had
 arrived by then, with the scene's delay law as its known delay model). Stone Soup cannot take reports out of order: it is handed every report at
-its sensing scan, on time (the tuned trackers of ``bench_tracking.py``). GOSPA (c = 10, p =
+its sensing scan, on time (the tuned trackers of ``bench_tracking.py``): GNN, JPDA, and the
+multi-frame assignment (``stonesoup_mfa``, :func:`bench_tracking.run_stonesoup_mfa`, an N-scan
+MHT) with its window set to MCMCDA's on reports that arrive on time (10 scans; MCMCDA's window
+grows with the delay only to hold the reports in transit, and MFA has none). Handed the reports
+on time, these three see the same input at every delay (the scene draws the delays last), so
+each runs once per seed. GOSPA (c = 10, p =
 1, alpha = 2) per scan from scan 5 on, with its decomposition (localisation, missed, false),
 averaged over the scans and then over paired seeds (same targets and reports for every
 tracker); ``paired`` gives mean and 95% interval of pegsn minus each opponent.
@@ -16,7 +21,8 @@ tracker); ``paired`` gives mean and 95% interval of pegsn minus each opponent.
 target's own arrived reports, no association to make.
 
 Run: ``nice python benchmarks/bench_tracking_delay.py [SEEDS] [DELAYS...] [--only NAME,...]``
-(default 20 seeds, delays 0 1 2 4, the four trackers); prints one JSON object, with each tracker's
+(default 20 seeds, delays 0 1 2 4, the five trackers; MFA needs Stone Soup's optional ``ortools``,
+in the ``bench`` extra); prints one JSON object, with each tracker's
 per-seed GOSPA (``per_seed``) so that two runs (code before and after a change) can be paired.
 """
 
@@ -30,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_tracking import run_stonesoup  # noqa: E402
+from bench_tracking import run_stonesoup, run_stonesoup_mfa  # noqa: E402
 
 from pegsn.config import build  # noqa: E402
 from pegsn.network.base import Reports  # noqa: E402
@@ -40,6 +46,7 @@ from pegsn.tracking.metrics import gospa  # noqa: E402
 
 SCANS, SIZE, P_D, CLUTTER, TARGETS = 40, 100.0, 0.85, 6.0, 8
 TERMS = ("distance", "localisation", "missed", "false")
+ON_TIME = ("stonesoup_gnn", "stonesoup_jpda", "stonesoup_mfa")  # handed the reports on time: the same at every delay
 
 
 def scene(rng: np.random.Generator, mean_delay: float):
@@ -120,12 +127,15 @@ def known_association(reports: Reports, label: np.ndarray) -> list[np.ndarray]:
 
 def stonesoup(kind: str, reports: Reports) -> list[np.ndarray]:
     batches = [reports.select(reports.t_sensed == k) for k in range(SCANS)]
-    est, _ = run_stonesoup(kind, batches, P_D, CLUTTER / SIZE**2)
-    return est
+    if kind == "mfa":
+        window = MCMCDATracker.from_config(config(), arrival(0.0)).window
+        return run_stonesoup_mfa(batches, P_D, CLUTTER / SIZE**2, window)[0]
+    return run_stonesoup(kind, batches, P_D, CLUTTER / SIZE**2)[0]
 
 
 TRACKERS = {"mcmcda_offline": lambda r, d, lab: pegsn_offline(r), "mcmcda_online": lambda r, d, lab: pegsn_online(r, d),
             "stonesoup_gnn": lambda r, d, lab: stonesoup("gnn", r), "stonesoup_jpda": lambda r, d, lab: stonesoup("jpda", r),
+            "stonesoup_mfa": lambda r, d, lab: stonesoup("mfa", r),
             "known_association": lambda r, d, lab: known_association(r, lab)}
 
 
@@ -150,21 +160,24 @@ def main() -> None:
     seeds = int(args[0]) if args else 20
     delays = [float(d) for d in args[1:]] or [0.0, 1.0, 2.0, 4.0]
     report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39"}
+    runs: dict[tuple, tuple[dict, float]] = {}  # (tracker, seed, delay or None if on time) -> (score, seconds)
     for delay in delays:
         rows = {name: [] for name in only}
         seconds = {name: 0.0 for name in only}
         for seed in range(seeds):
             truth, reports, label = scene(np.random.default_rng([seed, 12]), delay)
             for name in only:
-                run = TRACKERS[name]
-                started = time.perf_counter()
-                rows[name].append(score(truth, run(reports, delay, label)))
-                seconds[name] += time.perf_counter() - started
+                key = (name, seed, None if name in ON_TIME else delay)
+                if key not in runs:
+                    started = time.perf_counter()
+                    runs[key] = score(truth, TRACKERS[name](reports, delay, label)), time.perf_counter() - started
+                rows[name].append(runs[key][0])
+                seconds[name] += runs[key][1]
         point = {name: {**{t: interval([r[t] for r in values]) for t in TERMS}, "s_per_run": seconds[name] / seeds,
                         "per_seed": [round(r["distance"], 4) for r in values]}
                  for name, values in rows.items()}
         for ours in ("mcmcda_offline", "mcmcda_online"):
-            for other in ("stonesoup_gnn", "stonesoup_jpda"):
+            for other in ON_TIME:
                 if ours not in rows or other not in rows:
                     continue
                 point[f"paired_{ours}_minus_{other}"] = interval(
