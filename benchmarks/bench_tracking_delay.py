@@ -20,7 +20,8 @@ tracker); ``paired`` gives mean and 95% interval of pegsn minus each opponent.
 ``known_association`` (only with ``--only``) is the online bound: the tracker's filter on each
 target's own arrived reports, no association to make.
 
-Run: ``nice python benchmarks/bench_tracking_delay.py [SEEDS] [DELAYS...] [--only NAME,...]``
+Run: ``nice python benchmarks/bench_tracking_delay.py [SEEDS] [DELAYS...] [--only NAME,...]
+[--set tracking.KEY=NUMBER ...]`` (MCMCDA's keys beyond the defaults)
 (default 20 seeds, delays 0 1 2 4, the five trackers; MFA needs Stone Soup's optional ``ortools``,
 in the ``bench`` extra); prints one JSON object, with each tracker's
 per-seed GOSPA (``per_seed``) so that two runs (code before and after a change) can be paired.
@@ -74,8 +75,11 @@ def scene(rng: np.random.Generator, mean_delay: float):
             label[order])
 
 
+TRACKING: dict = {}  # tracking keys set with --set (none by default)
+
+
 def config():
-    return build({"network": {"p_d": P_D, "false_alarm_rate": CLUTTER}, "tracking": {"method": "mcmcda"},
+    return build({"network": {"p_d": P_D, "false_alarm_rate": CLUTTER}, "tracking": {"method": "mcmcda", **TRACKING},
                   "region": {"width": SIZE, "height": SIZE}})
 
 
@@ -157,9 +161,14 @@ def main() -> None:
         at = args.index("--only")
         only = args[at + 1].split(",")
         args = args[:at] + args[at + 2:]
+    while "--set" in args:
+        at = args.index("--set")
+        key, value = args[at + 1].removeprefix("tracking.").split("=")
+        TRACKING[key] = float(value)
+        args = args[:at] + args[at + 2:]
     seeds = int(args[0]) if args else 20
     delays = [float(d) for d in args[1:]] or [0.0, 1.0, 2.0, 4.0]
-    report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39"}
+    report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39", "tracking": TRACKING}
     runs: dict[tuple, tuple[dict, float]] = {}  # (tracker, seed, delay or None if on time) -> (score, seconds)
     for delay in delays:
         rows = {name: [] for name in only}

@@ -9,12 +9,13 @@ on each target's own arrived reports) is split into terms, and the online excess
   too many misses), or because its published estimate is c or more away (``far``);
 * ``false``: a published estimate matched to no target, as a track mostly of false alarms
   (``clutter_track``), a second track of a matched target (``duplicate``), or a far estimate;
-* ``localisation``: per matched pair, online error minus the bound's error for that target,
-  split by whether the track's newest report is its target's own (``newest_own``) or not, and
-  by the age of that report (scans since it was sensed, 3 meaning 3 or more).
+* ``localisation``: per matched pair, online error minus the bound's error for that target (0
+  where the bound has none), split by whether the track's newest report is its target's own
+  (``newest_own``) or not, and by the age of that report (scans since it was sensed, 3 meaning
+  3 or more); less the bound's error on the targets online misses (``bound_on_missed``).
 
-Per-scan means over the scans and seeds (so the parts of a term add up to the term); ``first_scan``
-of ``no_track`` gives the median scan at which those misses happen.
+Per-scan means over the scans and seeds, so the parts of each term add up to its excess
+(``online_minus_bound``); ``no_track_scans`` gives the median and last scan of those misses.
 
 Run: ``nice python benchmarks/bench_tracking_online_loss.py SEEDS DELAY``; prints one JSON object.
 """
@@ -72,6 +73,7 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list) -> None:
             why = ("far" if r in whose else "unpublished" if any(majority.get(i) == r for i in tracker._ids)
                    else "no_track")
             out[f"missed_{why}"] += MISS
+            out["localisation_bound_on_missed"] -= bound_err.get(r, 0.0)
             if why == "no_track":
                 when.append(k)
         for c in set(range(len(published))) - set(pairs.values()):
@@ -82,7 +84,7 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list) -> None:
             newest = max(reports_of[published[c].track_id])[1]
             age = min(k - round(published[c].t), 3)
             key = f"localisation_{'newest_own' if newest == r else 'newest_other'}_age{age}"
-            out[key] += err[r] - bound_err.get(r, C)
+            out[key] += err[r] - bound_err.get(r, 0.0)
             out["pairs_" + key[13:]] += 1
 
 

@@ -19,6 +19,7 @@ birth-death pair test too (p = 6e-162 over 20,794 chains; 953 s at load 21, past
 300 s per test, which the mutant's inner run also has).
 """
 
+import dataclasses
 import itertools
 import math
 import os
@@ -83,12 +84,13 @@ def _oracle_end(model, e, arrived):
     return total
 
 
-def _oracle_log_posterior(model, pos, scans, n_scans, tracks, arrived=None, prior=None):
+def _oracle_log_posterior(model, pos, scans, n_scans, tracks, arrived=None, prior=None, start=None):
     """Eq. (9) scan by scan (z, c, d, g, a, f counts) with the 4-D filter of kalman.py; with
     ``arrived`` (reports in transit), a miss at scan t is ``1 - p_d + p_d (1 - a_t)`` and a
     track's end is :func:`_oracle_end`. ``prior`` (n_obs, x (A, 4), P (A, 4, 4)): reports
     n_obs.. are anchors of continuing tracks, alive at their scan with that filtered state: no
-    birth, no detection, no false alarm there."""
+    birth, no detection, no false alarm there. ``start``: the data's first scan, whose targets
+    (density lambda_0) not yet seen by scan t are births there too, ``(1 - p_d)^(t - start)``."""
     late = arrived is not None
     n_obs, prior_x, prior_P = prior if prior is not None else (len(scans), [], [])
     total = 0.0
@@ -102,8 +104,9 @@ def _oracle_log_posterior(model, pos, scans, n_scans, tracks, arrived=None, prio
         g = c + a - d
         f = int(np.sum(scans[:n_obs] == t)) - d
         miss = 1 - model.p_d + model.p_d * (1 - arrived[t]) if late else 1 - model.p_d
+        unseen = 0.0 if start is None or t < start else model.initial_density * (1 - model.p_d) ** (t - start)
         total += ((0 if late else z * math.log(model.p_z)) + c * math.log1p(-model.p_z) + d * math.log(model.p_d)
-                  + g * math.log(miss) + a * math.log(model.birth_density)
+                  + g * math.log(miss) + a * math.log(model.birth_density + unseen)
                   + f * math.log(model.false_alarm_density))
     if late:
         total += sum(math.log(_oracle_end(model, e, arrived)) for _, e, _ in spans)
@@ -397,6 +400,35 @@ def test_a_continuing_track_is_scored_from_its_prior():
             assert ours == pytest.approx(oracle, abs=1e-9), tracks
 
 
+def test_targets_present_at_the_start_are_births_until_first_seen():
+    """log_posterior with initial targets (density lambda_0 at the data's first scan ``start``)
+    against the scan-by-scan oracle on every hypothesis, for a start before, at and inside the
+    window, with reports in transit and a continuing track (whose anchor pays no birth); and the
+    birth term against simulated first detections: of targets present at ``start``, the share
+    first detected ``k`` scans later is ``p_d (1 - p_d)^k`` (eq. 9 counts the ``p_d``), within
+    4 binomial standard errors at 200,000 targets (an exponent off by one, ``(1 - p_d)^(k + 1)``,
+    is 30% off at every k)."""
+    model = dataclasses.replace(MODEL, initial_density=0.05)
+    hyps = _hypotheses(model, POS, SCANS)
+    prior = make_prior(*PRIOR)
+    prior_hyps = _hypotheses(model, PRIOR_POS, PRIOR_SCANS, n_obs=len(POS))
+    for start in (-1, 0, 2):
+        for tracks in hyps:
+            ours = log_posterior(model, POS, SCANS, T, _rows(tracks, SCANS, T), start=start)
+            assert ours == pytest.approx(_oracle_log_posterior(model, POS, SCANS, T, tracks, start=start), abs=1e-9)
+        arrived = np.array([1.0, 1.0, 0.9, 0.5, 0.25])
+        for tracks in prior_hyps:
+            ours = log_posterior(model, PRIOR_POS, PRIOR_SCANS, T + 1, _rows(tracks, PRIOR_SCANS, T + 1),
+                                 arrived=arrived, prior=prior, start=start)
+            oracle = _oracle_log_posterior(model, PRIOR_POS, PRIOR_SCANS, T + 1, tracks, arrived, PRIOR, start)
+            assert ours == pytest.approx(oracle, abs=1e-9), tracks
+    n, start, scans = 200_000, 2, 8
+    first = start + np.random.default_rng(3).geometric(model.p_d, n) - 1  # the scan of each one's first detection
+    seen = np.bincount(first[first < scans], minlength=scans) / n
+    expected = model.p_d * (np.exp(model.birth_terms(scans, start)) - model.birth_density) / model.initial_density
+    assert np.all(np.abs(seen - expected) <= 4 * np.sqrt(expected * (1 - expected) / n) + 1e-12)
+
+
 _PAIR_TEST = "test_each_move_pair_keeps_the_exact_posterior"
 _PRIOR_TEST = "test_the_chain_keeps_the_posterior_with_continuing_tracks"
 #: mutant -> (file under src/pegsn, the line as it is, the line as the mutant has it, the test
@@ -410,9 +442,10 @@ MUTANTS = {
                                  "    return -math.log(ntr) - math.log(n - 1 - shortest(w, new_rows[0]))\n",
                                  "    return -math.log(ntr) - math.log(n - shortest(w, new_rows[0]))\n",
                                  f"{_PAIR_TEST}[split-merge]", "assert p_value > 1e-3"),
-    "continuing track pays a birth": ("tracking/mcmcda/model.py", "    birth = 0.0 if anchored else m.log_birth\n",
-                                      "    birth = m.log_birth\n", "test_a_continuing_track_is_scored_from_its_prior",
-                                      "assert ours == pytest.approx"),
+    "continuing track pays a birth": (
+        "tracking/mcmcda/model.py",
+        "    birth = 0.0 if anchored else (m.log_birth_t[s] if len(m.log_birth_t) else m.log_birth)\n",
+        "    birth = m.log_birth\n", "test_a_continuing_track_is_scored_from_its_prior", "assert ours == pytest.approx"),
     "split of a continuing track counts lo = 2": (
         "tracking/mcmcda/moves.py", "    return -math.log(ntr) - math.log(n - 1 - lo), 1, 2\n",
         "    return -math.log(ntr) - math.log(n - 3), 1, 2\n", f"{_PRIOR_TEST}[split-merge-continuing]",

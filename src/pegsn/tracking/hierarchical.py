@@ -107,7 +107,8 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
             seen = {i: continuing[i] for i, s in zip(ids, sees[n:, a], strict=True) if s}
             self._local[a] = solve_window(self.model, uid[mask], scans[mask], pos[mask], self.window,
                                           self._local[a], self.samples, self._rng, gate=self.gate,
-                                          arrived=self.arrived(), continuing=seen, first=first)
+                                          arrived=self.arrived(), continuing=seen, first=first,
+                                          origin=self.reports.origin)
             local += [(a, tracks) for tracks in self._local[a]]
         keys = [*map(int, uid), *(anchor_uid(i) for i in ids)]
         home_of = dict(zip(keys, map(int, home), strict=True))

@@ -137,7 +137,8 @@ def model_from_config(config: Config, arrival: np.ndarray | None = None) -> MCMC
     ``arrival`` the delay law, for d_bar, :func:`gap_limit`).
 
     lambda_f = tracking.false_alarm_rate (default network.false_alarm_rate) / area;
-    lambda_b = tracking.birth_rate / area; v0 = tracking.v0_std (default
+    lambda_b = tracking.birth_rate / area; lambda_0 = tracking.initial_targets / area; v0 =
+    tracking.v0_std (default
     evaders.speed_max); v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two
     reports of one target a scan apart are neighbours despite the measurement noise.
     """
@@ -154,6 +155,7 @@ def model_from_config(config: Config, arrival: np.ndarray | None = None) -> MCMC
         p_d=model_p_d(config),
         p_z=tr.p_z,
         birth_density=tr.birth_rate / area,
+        initial_density=tr.initial_targets / area,
         false_alarm_density=max(clutter, 1e-3) / area,
         v_bar=v_bar,
         d_bar=gap_limit(config, arrival),
@@ -238,7 +240,8 @@ def _valid_pieces(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, js: li
 
 @dataclass
 class ReportWindow:
-    """The reports of the last ``window`` scans, by sensing scan, each with a serial ``uid``."""
+    """The reports of the last ``window`` scans, by sensing scan, each with a serial ``uid``;
+    ``origin`` is the scan of the first :meth:`add` (the data's first scan)."""
 
     window: int
     scan_period_s: float
@@ -247,12 +250,14 @@ class ReportWindow:
     scan: list[int] = field(default_factory=list)
     pos: list[np.ndarray] = field(default_factory=list)
     now: int | None = None
+    origin: int | None = None
     _next_uid: int = 0
 
     def add(self, t: float, reports: Reports) -> None:
         """Slide to ``floor(t / period)`` and add the reports; count those older than the window."""
         now = math.floor(t / self.scan_period_s + 1e-6)
         self.now = now if self.now is None else max(self.now, now)
+        self.origin = self.now if self.origin is None else self.origin
         first = self.now - self.window + 1
         for y, s in zip(reports.position, np.rint(reports.t_sensed / self.scan_period_s).astype(int), strict=True):
             if s < first:
@@ -286,13 +291,16 @@ def anchor_uid(track_id: int) -> int:
 def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, n_scans: int,
                  previous: list[np.ndarray], samples: int, rng: np.random.Generator, *,
                  gate: float, arrived: np.ndarray | None = None,
-                 continuing: dict[int, SettledTrack] | None = None, first: int = 0) -> list[np.ndarray]:
+                 continuing: dict[int, SettledTrack] | None = None, first: int = 0,
+                 origin: int | None = None) -> list[np.ndarray]:
     """One window of Algorithm 4: warm start from ``previous`` (tracks as uid arrays), greedy
     joins within the chi-square ``gate``, ``samples`` chain steps on the posterior with the
     reports in transit (``arrived`` (n_scans,), see :meth:`MCMCDAModel.late_terms`) and the
     ``continuing`` tracks (identity -> its filter before the window, whose first scan is the
-    absolute scan ``first``; each at most d_bar scans before it); returns the MAP tracks as uid
-    arrays in scan order, a track led by an anchor with its :func:`anchor_uid` first."""
+    absolute scan ``first``; each at most d_bar scans before it), the targets present at the
+    absolute scan ``origin`` (the data's first) born with the model's ``initial_density``
+    (:meth:`MCMCDAModel.birth_terms`); returns the MAP tracks as uid arrays in scan order, a
+    track led by an anchor with its :func:`anchor_uid` first."""
     continuing = continuing or {}
     ids = sorted(continuing)
     depth = max((first - continuing[i].scan for i in ids), default=0)  # the scans before the window in view
@@ -317,8 +325,9 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
     if arrived is not None:
         arrived = np.r_[np.ones(depth), arrived]
     # a new candidate that lowers eq. (9) (its reports score better as false alarms) leaves the seed
-    keep = (np.arange(len(seed)) < len(fixed)) | (track_scores(model, pos, scans, T, seed, arrived, prior) > 0)
-    result = run_chain(model, pos, scans, T, samples, rng, init=seed[keep], arrived=arrived, prior=prior)
+    start = None if origin is None else origin - first + depth
+    keep = (np.arange(len(seed)) < len(fixed)) | (track_scores(model, pos, scans, T, seed, arrived, prior, start) > 0)
+    result = run_chain(model, pos, scans, T, samples, rng, init=seed[keep], arrived=arrived, prior=prior, start=start)
     return [uid[row[row >= 0]] for row in result.tracks]
 
 
@@ -506,7 +515,8 @@ class MCMCDATracker:
         """The window's MAP tracks (uid arrays, see :func:`solve_window`) from the ``previous``
         ones and the ``continuing`` tracks; the hierarchical tracker replaces this step."""
         return solve_window(self.model, uid, scans, pos, self.window, previous, self.samples, self._rng,
-                            gate=self.gate, arrived=self.arrived(), continuing=continuing, first=self.reports.first)
+                            gate=self.gate, arrived=self.arrived(), continuing=continuing, first=self.reports.first,
+                            origin=self.reports.origin)
 
     def arrived(self) -> np.ndarray | None:
         """(window,) the probability that a report of each window scan has arrived by now."""

@@ -170,6 +170,7 @@ def run_chain(
     moves: tuple[int, ...] = tuple(range(8)),
     arrived: np.ndarray | None = None,
     prior: Prior | None = None,
+    start: int | None = None,
 ) -> ChainResult:
     """Run the MCMCDA chain on one window and return its MAP hypothesis.
 
@@ -184,11 +185,13 @@ def run_chain(
     still in transit, :meth:`MCMCDAModel.late_terms`); default all;
     prior : the continuing tracks (:class:`.model.Prior`): reports ``prior.n_obs..N-1`` of
     ``pos`` and ``scans`` are their anchors, each leading one track (an anchor that leads no
-    row of ``init`` starts a track of its own); default none.
+    row of ``init`` starts a track of its own); default none;
+    start : the window scan of the data's first scan, whose targets are births of the model's
+    ``initial_density`` (:meth:`MCMCDAModel.birth_terms`); default none (eq. 9's lambda_b).
     """
     pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
     scans = np.ascontiguousarray(scans, dtype=np.int64)
-    m = model.params(None if arrived is None else np.asarray(arrived, dtype=float).reshape(n_scans))
+    m = model.params(None if arrived is None else np.asarray(arrived, dtype=float).reshape(n_scans), start, n_scans)
     N = len(scans)
     prior = make_prior(N) if prior is None else prior
     tr = -np.ones((N // 2 + 2, n_scans), dtype=np.int64)

@@ -31,6 +31,11 @@ so every report of it in the window is scored; it pays no birth term and its anc
 a detection nor a false alarm; it may hold no report of the window at all (it ended, or is
 missed, after its anchor: the end term of its anchor's scan). Otherwise it is scored as above.
 
+Targets already present at the data's first scan (``initial_density`` lambda_0, default 0):
+until one is first seen, at scan t, it is a birth of density ``lambda_0 (1 - p_d)^(t - start)``
+on top of lambda_b (:meth:`MCMCDAModel.birth_terms`); without it a track whose first reports
+are few, or still in transit, scores as false alarms at the start.
+
 Arrays: ``pos`` (N, 2) [m]; ``scans`` (N,) int in 0..T-1; a track is a row (T,) of report
 indices, -1 where the scan has none. With a prior, reports ``n_obs..N-1`` are the anchors,
 always first in their rows.
@@ -58,6 +63,7 @@ class Params(NamedTuple):
     log_pz: float
     log_live: float  # log(1 - p_z)
     log_birth: float  # log lambda_b
+    log_birth_t: np.ndarray  # (T,) log of a track's birth term at each first scan; empty: log_birth everywhere
     log_fa: float  # log lambda_f
     v_bar: float
     d_bar: int
@@ -97,6 +103,8 @@ class MCMCDAModel:
     v0_std : per-axis std of the velocity prior of a new track [m/s]
     p_d, p_z : detection and per-scan termination probabilities, in (0, 1)
     birth_density, false_alarm_density : lambda_b and lambda_f [1 / (m^2 scan)]
+    initial_density : lambda_0 [1 / m^2], the targets already present at the data's first scan
+      (:meth:`birth_terms`)
     v_bar : the largest speed of the neighbourhoods, noise included [m/s]
     d_bar : the longest gap between consecutive reports of a track [scans]
     gamma : stop probability of a growing track, in (0, 1)
@@ -113,14 +121,17 @@ class MCMCDAModel:
     p_d: float = 0.9
     p_z: float = 0.01
     birth_density: float = 1e-5
+    initial_density: float = 0.0
     false_alarm_density: float = 1e-4
     v_bar: float = 6.0
     d_bar: int = 3
     gamma: float = 0.1
 
-    def params(self, arrived: np.ndarray | None = None) -> Params:
-        """The named constants the compiled kernels read; ``arrived`` (T,) see :meth:`late_terms`."""
+    def params(self, arrived: np.ndarray | None = None, start: int | None = None, n_scans: int = 0) -> Params:
+        """The named constants the compiled kernels read; ``arrived`` (T,) see :meth:`late_terms`,
+        ``start`` and ``n_scans`` (T) see :meth:`birth_terms`."""
         log_miss_t, log_tail = self.late_terms(arrived) if arrived is not None else (np.zeros(0), np.zeros(0))
+        log_birth_t = self.birth_terms(n_scans, start) if start is not None and self.initial_density > 0 else np.zeros(0)
         return Params(
             dt=self.scan_period_s,
             q2=self.q_std * self.q_std,
@@ -131,6 +142,7 @@ class MCMCDAModel:
             log_pz=math.log(self.p_z),
             log_live=math.log1p(-self.p_z),
             log_birth=math.log(self.birth_density),
+            log_birth_t=log_birth_t,
             log_fa=math.log(self.false_alarm_density),
             v_bar=float(self.v_bar),
             d_bar=int(self.d_bar),
@@ -166,6 +178,19 @@ class MCMCDAModel:
                 run *= 1 - q[k]
             tail[e] = total
         return np.log1p(-q), np.log(tail)
+
+    def birth_terms(self, n_scans: int, start: int) -> np.ndarray:
+        """(n_scans,) the log birth term of a track whose first report is at window scan t, where
+        ``start`` is the window scan of the data's first scan (negative once it has left).
+
+        The targets present at the first scan are a Poisson field of density ``lambda_0``; one of
+        them is first detected at scan ``start + k`` with probability ``(1 - p_d)^k p_d``, and
+        eq. (9) counts the detection's ``p_d`` and no scan before a track's first report, so a
+        track first seen at t is born with density ``lambda_b + lambda_0 (1 - p_d)^(t - start)``
+        (``lambda_b`` alone before ``start``). With ``lambda_0 = 0`` it is eq. (9)'s ``lambda_b``."""
+        k = np.arange(n_scans) - start
+        extra = np.where(k >= 0, self.initial_density * (1.0 - self.p_d) ** np.maximum(k, 0), 0.0)
+        return np.log(self.birth_density + extra)
 
     def zeta(self) -> np.ndarray:
         """(d_bar,) the distribution of the gap d = 1..d_bar drawn when a track grows."""
@@ -249,7 +274,7 @@ def track_score(row, T, pos, prior, m):
             continue
         n += 1
         loglik += _correct(j, pos, m.r2, state, P)
-    birth = 0.0 if anchored else m.log_birth
+    birth = 0.0 if anchored else (m.log_birth_t[s] if len(m.log_birth_t) else m.log_birth)
     if len(m.log_tail) == 0:
         misses = e - s + 1 - n - (1 if anchored else 0)
         score = birth + (e - s) * m.log_live + n * m.log_pd + misses * m.log_miss - n * m.log_fa + loglik
@@ -290,20 +315,23 @@ def _filter_row(row, T, pos, prior, m, out_x, out_P):
 
 
 def log_posterior(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int,
-                  tracks: np.ndarray, arrived: np.ndarray | None = None, prior: Prior | None = None) -> float:
+                  tracks: np.ndarray, arrived: np.ndarray | None = None, prior: Prior | None = None,
+                  start: int | None = None) -> float:
     """Log of eq. (9) (up to its constant) of the hypothesis ``tracks`` (K, n_scans); ``arrived``
     see :meth:`MCMCDAModel.late_terms`; ``prior`` the window's continuing tracks (every anchor
-    must lead one of ``tracks``)."""
+    must lead one of ``tracks``); ``start`` the window scan of the data's first scan
+    (:meth:`MCMCDAModel.birth_terms`; None: no initial targets)."""
     n_obs = len(scans) if prior is None else prior.n_obs
     return float(n_obs * math.log(model.false_alarm_density)
-                 + track_scores(model, pos, scans, n_scans, tracks, arrived, prior).sum())
+                 + track_scores(model, pos, scans, n_scans, tracks, arrived, prior, start).sum())
 
 
 def track_scores(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int, tracks: np.ndarray,
-                 arrived: np.ndarray | None = None, prior: Prior | None = None) -> np.ndarray:
+                 arrived: np.ndarray | None = None, prior: Prior | None = None,
+                 start: int | None = None) -> np.ndarray:
     """(K,) each track's additive term of log eq. (9) (:func:`track_score`): what it adds to the
     hypothesis that holds its reports as false alarms."""
-    m = model.params(arrived)
+    m = model.params(arrived, start, n_scans)
     pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
     prior = make_prior(len(scans)) if prior is None else prior
     return np.array([track_score(row, n_scans, pos, prior, m)
