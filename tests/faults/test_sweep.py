@@ -7,6 +7,7 @@ game function needs no import on a worker and the suite's CPU stays small.
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
 
@@ -134,23 +135,24 @@ def test_a_future_that_will_not_complete_in_time_is_recorded_and_the_sweep_ends(
     time.sleep(3)  # let the blocked threads finish before the next test uses the cluster
 
 
-def stuck_in_c_at_seed_0(config):
+def stuck_in_c_at_seed_0(config, seconds=7.0):
     if config.sim.seed == 0:
-        time.sleep(2.0)  # past the stall limit (1.5 s), where the time limit cannot interrupt
+        time.sleep(seconds)  # past the stall limit (5 s), where the time limit cannot interrupt
     return {"captured": 1}
 
 
 def test_a_stall_fails_the_games_being_executed_not_those_queued_behind_them(tmp_path, monkeypatch):
     # One thread: seed 0 holds it past the stall limit; seeds 1 and 2 wait behind it and then play at
-    # once. The stall check, 1.5 s after the start, must fail only seed 0 (it failed all three).
-    monkeypatch.setattr(sweeps, "STALL_GRACE_S", 1.3)
+    # once. The stall check, 5 s after the start, must fail only seed 0 (it failed all three). The
+    # margins are seconds (seed 0 starts within 5 s; the other two end within 3 s of its return),
+    # so a loaded machine's scheduling delays cannot change the outcome; the test mostly sleeps.
+    monkeypatch.setattr(sweeps, "STALL_GRACE_S", 4.8)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as one_thread:
         outcome = run_sweep(build_sweep(spec(seeds=3, grid=("greedy",))), tmp_path, client=one_thread, progress=False,
                             game_fn=stuck_in_c_at_seed_0, game_timeout_s=0.2)
-        time.sleep(1.0)  # let the stuck thread return before the cluster closes
     by_seed = {row["seed"]: row["error"] for row in rows(outcome.results)}
-    assert by_seed[0].startswith("TimeoutError: no game finished in 1.5 s")
+    assert by_seed[0].startswith("TimeoutError: no game finished in 5 s")
     assert by_seed[1] is None and by_seed[2] is None and outcome.failed == 1
 
 
@@ -158,7 +160,7 @@ def test_without_a_time_limit_a_long_game_is_never_failed_as_stalled(tmp_path, t
     monkeypatch.setattr(sweeps, "STALL_GRACE_S", 0.3)
     monkeypatch.setattr(sweeps, "GAME_TIMEOUT_S", 0.1)  # the stall limit once took the default in its place
     outcome = run_sweep(build_sweep(spec(seeds=1, grid=("greedy",))), tmp_path, client=threads, progress=False,
-                        game_fn=stuck_in_c_at_seed_0, game_timeout_s=None)
+                        game_fn=functools.partial(stuck_in_c_at_seed_0, seconds=2.0), game_timeout_s=None)
     assert outcome.failed == 0 and rows(outcome.results)[0]["captured"] == 1
 
 
