@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pegsn.planning import SequentialPlanner, make_planner
+from pegsn.planning import SequentialPlanner, lattice, make_planner
 from pegsn.experiments.avoidance import ring
 from pegsn.planning.sequential import (Search, assigned_targets, binding, first_conflict, keep_order, priority,
                                       segment_separation, shifted_plans)
@@ -167,3 +167,47 @@ def test_an_unassigned_pursuer_keeps_its_clear_previous_plan_instead_of_a_new_se
     later = planner.plan(1.0, first.trajectory[:, 2].copy(), tracks, np.array([-1, 0]))
     assert searches == []
     np.testing.assert_array_equal(later.trajectory[0, :20], first.trajectory[0, 2:22])
+
+
+def flown(path: np.ndarray, h: float = 0.5, fine: int = 200) -> np.ndarray:
+    """Positions (fine (S - 1) + 1, 2) of a path (S, 4) of held inputs, flown between its samples (the
+    inputs from its velocities), not on its chords: the brute-force oracle of the separations flown."""
+    t = np.linspace(0.0, h, fine, endpoint=False)[None, :, None]
+    p, v, u = path[:-1, None, :2], path[:-1, None, 2:], (np.diff(path[:, 2:], axis=0) / h)[:, None]
+    return np.concatenate([(p + v * t + 0.5 * u * t**2).reshape(-1, 2), path[-1:, :2]])
+
+
+def test_paths_of_held_inputs_come_at_most_chord_closer_than_their_chords():
+    """Random pairs of held-input paths within the box bound: flown at most ``Search.chord`` closer than
+    their chords (the closed-form segment test), and the bound is met by opposite corner inputs."""
+    rng = np.random.default_rng(3)
+    h, u_max = SEARCH.h, SEARCH.u_max
+    for _ in range(200):
+        start = rng.uniform(-3, 3, (2, 4))
+        u = rng.uniform(-u_max, u_max, (2, 6, 2))
+        path = np.empty((2, 7, 4))
+        path[:, 0] = start
+        for k in range(6):
+            path[:, k + 1, :2] = path[:, k, :2] + h * path[:, k, 2:] + 0.5 * h**2 * u[:, k]
+            path[:, k + 1, 2:] = path[:, k, 2:] + h * u[:, k]
+        gap = np.linalg.norm(flown(path[0]) - flown(path[1]), axis=1).min()
+        assert gap >= segment_separation(path[0, :, :2], path[1, :, :2]) - SEARCH.chord - 1e-9
+    a = np.array([[0.0, 0.0, 0.125, 0.125], [0.0, 0.0, -0.125, -0.125]])  # u = (-U, -U) over one step, back to its start
+    b = np.array([[2.0, 2.0, -0.125, -0.125], [2.0, 2.0, 0.125, 0.125]])  # u = (U, U): both bow towards the other
+    chords = segment_separation(a[:, :2], b[:, :2])
+    gap = np.linalg.norm(flown(a, fine=1000) - flown(b, fine=1000), axis=1).min()
+    assert gap == pytest.approx(chords - SEARCH.chord, abs=1e-6)
+
+
+def test_the_clearance_ladders_last_rung_keeps_epsilon_between_the_paths_flown():
+    """Pursuer B crosses ahead of A's frozen path at speed, so that only the last rung of the clearance
+    ladder has a plan. The old last rung, epsilon itself, gives one that keeps epsilon on the chords and
+    flies 0.990 m from A (so did the 5 v 5 game's seed 179 in ``avoidance``: 0.996 m); epsilon plus
+    ``Search.chord`` gives one that flies 1.022 m. Fails against the old ladder (shown with a mutant)."""
+    search = dataclasses.replace(SEARCH, tolerance=0.25)  # epsilon 1 m, margin 0.5 m
+    a = search.tail(np.array([0.0, 0.0, 1.965, 2.8497]), np.array([-12.2572, -1.8712, 0, 0]), 0)
+    b, goal = np.array([[0.6106, 2.0692, 2.853, -2.2521]]), np.array([[-19.2364, 10.2003, 0, 0]])
+    paths, found, _ = search.joint(b, goal, a[None])
+    assert found
+    assert np.linalg.norm(flown(a) - flown(paths[0]), axis=1).min() >= 1.0
+    np.testing.assert_allclose(search.ladder(), [1.5, 1.25, 1.0 + search.chord])

@@ -135,6 +135,22 @@ class Search:
         return self.clearance - self.tolerance
 
     @property
+    def chord(self) -> float:
+        """How much closer [m] two paths of held inputs can come between samples than their chords do,
+        which is what the separations are checked on: each path leaves its chord by at most
+        ``|a| h^2 / 8`` with ``|a| <= sqrt(2) U``, so the pair by ``sqrt(2) U h^2 / 4``."""
+        return np.sqrt(2.0) * self.u_max * self.h**2 / 4
+
+    def ladder(self) -> np.ndarray:
+        """The clearances [m] a search tries in turn: the clearance, ``tolerance`` less, then epsilon
+        (``2 tolerance`` less) plus :attr:`chord`, so that even the last rung keeps epsilon between the
+        paths flown and not only between their chords."""
+        if self.tolerance <= 0:
+            return np.array([self.clearance])
+        epsilon = self.clearance - 2 * self.tolerance
+        return np.maximum(self.clearance - self.tolerance * np.arange(3), epsilon + self.chord)
+
+    @property
     def length(self) -> int:
         """Samples kept per trajectory internally: the horizon plus one lookahead of extrapolation."""
         return self.horizon + self.lookahead + 1
@@ -159,10 +175,10 @@ class Search:
         the search's own).
 
         Where no plan keeps the clearance (a pursuer at speed that a change of plans above it has
-        boxed in), one that keeps ``tolerance`` less is searched for, then ``2 tolerance`` less
-        (epsilon itself with the defaults), on a quarter of the budget each, before the budget's
-        fallback. A target whose own path comes within the clearance of a frozen one at segment ``m``,
-        after the pursuer could be there, cannot be followed past it by any plan: goals then keep the
+        boxed in), one that keeps ``tolerance`` less is searched for, then epsilon plus :attr:`chord`
+        (:meth:`ladder`), on a quarter of the budget each, before the budget's fallback. A target whose
+        own path comes within the clearance of a frozen one at segment ``m``, after the pursuer could
+        be there, cannot be followed past it by any plan: goals then keep the
         clearance up to ``m`` (at least a lookahead; later scans replan) instead of spending the budget
         on a goal that does not exist (:func:`blocked_at`)."""
         if not isinstance(frozen, FrozenIndex):
@@ -170,7 +186,7 @@ class Search:
         budget = self.budget if budget is None else budget
         end = max(blocked_at(start, target, frozen, self), self.lookahead)
         spent = 0
-        for clearance in self.clearance - self.tolerance * np.arange(3 if self.tolerance > 0 else 1):
+        for clearance in self.ladder():
             paths, found, expanded = lattice.search(start, target, frozen, clearance=clearance, u_max=self.u_max,
                                                     h=self.h, length=self.length, budget=max(budget, 1),
                                                     weight=self.weight, cell=self.cell, end=end)
