@@ -37,6 +37,9 @@ def test_summary_intervals_count_unfinished_games_at_the_horizon():
     assert first["n"] == 2 and first["seeds"] == [0, 1]
     assert first["time_to_capture_all"]["mean"] == pytest.approx((40.0 + 120.0) / 2)
     assert first["fraction_captured"]["mean"] == pytest.approx(0.9)
+    # two games, t(1): the unclipped interval reaches 2.17 captured and 755 s, past what a game can give
+    assert first["fraction_captured"]["hi"] == 1.0 and first["fraction_captured"]["lo"] == 0.0
+    assert first["time_to_capture_all"]["hi"] == 120.0 and first["time_to_capture_all"]["lo"] == 0.0
     assert first["all_captured"]["mean"] == pytest.approx(0.5)
 
 

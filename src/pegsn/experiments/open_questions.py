@@ -115,14 +115,16 @@ def _overrides(row: dict[str, Any]) -> dict[str, Any]:
 
 def summarise(rows: list[dict[str, Any]], horizon_s: float) -> list[dict[str, Any]]:
     """One entry per point: its overrides, n, its seeds, and the mean and 95% interval of each of
-    :data:`METRICS` (:func:`outcomes`; Student-t, Wilson for the share that captured all)."""
+    :data:`METRICS` (:func:`outcomes`; Student-t within the values a game can give, [0, 1] and
+    [0, the horizon], Wilson for the share that captured all)."""
+    support = {"fraction_captured": (0.0, 1.0), "time_to_capture_all": (0.0, horizon_s)}
     out = []
     for point, games in _points(rows).items():
-        values = [outcomes(g, horizon_s) for g in games]
+        values = {m: np.array([outcomes(g, horizon_s)[m] for g in games]) for m in METRICS}
+        intervals = {m: wilson_interval(x) if m == "all_captured" else mean_interval(x, support=support[m])
+                     for m, x in values.items()}
         out.append({"point": point, "label": games[0]["label"], **_overrides(games[0]), "n": len(games),
-                    "seeds": sorted(g["seed"] for g in games),
-                    **{m: vars((wilson_interval if m == "all_captured" else mean_interval)(
-                        np.array([v[m] for v in values]))) for m in METRICS}})
+                    "seeds": sorted(g["seed"] for g in games), **{m: vars(i) for m, i in intervals.items()}})
     return out
 
 

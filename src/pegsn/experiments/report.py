@@ -50,8 +50,10 @@ class Interval:
     hi: float
 
 
-def mean_interval(x: np.ndarray, level: float = LEVEL) -> Interval:
-    """Mean and Student-t interval of a sample ``x`` of shape (n,)."""
+def mean_interval(x: np.ndarray, level: float = LEVEL, support: tuple[float, float] | None = None) -> Interval:
+    """Mean and Student-t interval of a sample ``x`` of shape (n,); ``support`` (low, high), the
+    values ``x`` can take, clips the interval (a fraction's mean is never above 1: the clipped
+    interval covers at least as often)."""
     x = np.asarray(x, dtype=float)
     n = len(x)
     if n == 0:
@@ -60,7 +62,8 @@ def mean_interval(x: np.ndarray, level: float = LEVEL) -> Interval:
     if n < 2:
         return Interval(1, mean, math.nan, math.nan)
     half = float(stats.t.ppf(0.5 + level / 2, n - 1) * np.std(x, ddof=1) / math.sqrt(n))
-    return Interval(n, mean, mean - half, mean + half)
+    low, high = support if support is not None else (-math.inf, math.inf)
+    return Interval(n, mean, max(low, mean - half), min(high, mean + half))
 
 
 def wilson_interval(x: np.ndarray, level: float = LEVEL) -> Interval:
