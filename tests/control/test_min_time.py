@@ -337,3 +337,13 @@ def test_the_band_around_the_curve_is_rtol_of_2_u_abs_e_plus_v_squared_with_a_ra
             assert min(curve, exact) + 1e-3 < t < max(curve, exact) - 1e-3
         if where == "exact":
             assert t == pytest.approx(exact, rel=1e-12) and abs(exact - curve) > 0.05
+
+
+@pytest.mark.parametrize("v", [1e-300, -1e-300, 5e-324, -5e-324])
+def test_a_speed_whose_square_underflows_takes_its_time_on_the_curve(v):
+    """At e = 0 the state is on the switching curve, T = |v| / U, also where v^2 underflows to 0
+    (the other branch, sqrt(2|s| + 4 v^2) - |v|, then gave -|v| / U, a negative time)."""
+    from pegsn.control.min_time import axis_time_scalar
+
+    assert axis_time(0.0, v, 2.0) == abs(v) / 2.0
+    assert axis_time_scalar(0.0, v, 2.0) == abs(v) / 2.0

@@ -91,7 +91,8 @@ def axis_time(e: ArrayLike, v: ArrayLike, u_max: ArrayLike, *, rtol: float = CUR
     Evaluated in an equivalent form without cancellation: with ``sigma = sign(s)`` the square root
     of (13) is ``sqrt(2 v^2 + 4 sigma U e) = sqrt(2 |s| + 4 v^2 [sigma v < 0])``, so
     ``U T = sqrt(2|s| + 4 v^2) - |v|`` where ``sigma v < 0`` and ``sqrt(2|s|) + |v|`` elsewhere. Both
-    give ``|v|`` at ``s = 0``. Within the curve band ``|s| <= tol`` the curve value is taken, and
+    give ``|v|`` at ``s = 0``, where the second is taken: the first gives ``-|v|`` once ``v^2``
+    underflows (|v| < 1.5e-154 m/s). Within the curve band ``|s| <= tol`` the curve value is taken, and
     ``|s|`` ramps back linearly over ``tol < |s| < 2 tol``: ``T`` is exact on the curve, exact
     outside the doubled band, and continuous.
     """
@@ -103,6 +104,7 @@ def axis_time(e: ArrayLike, v: ArrayLike, u_max: ArrayLike, *, rtol: float = CUR
     s = np.multiply(e, 2.0 * u)
     s += v * speed  # s = 2 U e + v |v|
     toward = (s > 0) != (v > 0)  # sigma v < 0 (where v = 0 the v^2 term vanishes either way)
+    toward &= s != 0  # on the curve both forms give |v|; this one also where v^2 underflows to 0
     np.abs(s, out=s)
     snapped = _curve_tolerance(e, v2, u, rtol)  # |s| -> min(max(2 (|s| - tol), 0), |s|)
     np.subtract(s, snapped, out=snapped)
@@ -188,6 +190,6 @@ def axis_time_scalar(e: float, v: float, u_max: float) -> float:
     ``sigma v < 0`` and ``sqrt(2|s|) + |v|`` elsewhere, without the band around the switching curve
     (it only absorbs rounding there)."""
     s = 2.0 * u_max * e + v * abs(v)
-    if (s > 0) != (v > 0):
+    if s != 0 and (s > 0) != (v > 0):  # on the curve, |v| (also where v^2 underflows to 0)
         return (np.sqrt(2.0 * abs(s) + 4.0 * v * v) - abs(v)) / u_max
     return (np.sqrt(2.0 * abs(s)) + abs(v)) / u_max
