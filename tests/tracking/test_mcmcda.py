@@ -16,7 +16,12 @@ with ``log(n - 2)`` for ``log(n - 3)``; the merge window holds tracks of 4, 5 an
 that the merge's reverse depends on the track's length. Both fail (run of 2026-12-16, 198 s
 for the two, most of it compiling). The birth's reverse over ``ntr + 1`` tracks fails the
 birth-death pair test too (p = 6e-162 over 20,794 chains; 953 s at load 21, past the suite's
-300 s per test, which the mutant's inner run also has).
+300 s per test, which the mutant's inner run also has). The extension's reverse over
+``n2 + 1 - lo`` cuts (a factor of 2 for a track grown to three reports) passes at 20 counts a
+cell (p = 0.23 over 2,467 chains): with a min(1, ratio) acceptance the error changes only
+extensions that are sometimes rejected, uphill ones such as (0, 1) -> (0, 1, 3), whose cell
+holds 0.8% of the posterior. At 200 counts a cell (24,666 chains, 2.5 s) it fails with
+p = 1.2e-12 (z = -6.2 in that cell) while the honest chain gives p = 0.82.
 """
 
 import dataclasses
@@ -269,20 +274,26 @@ PAIRS = {
 #: the window's last scans still partly in transit (share of their reports arrived)
 INCOMPLETE = {"all-incomplete": (PAIR_MODEL, SMALL, tuple(range(8)), [1.0, 0.6, 0.2]),
               "split-merge-incomplete": (PAIR_MODEL, SPLIT_MERGE, (SPLIT, MERGE), [1.0, 1.0, 1.0, 0.9, 0.5, 0.1])}
+#: the smallest expected count per cell where 20 is too few to see a factor of 2: an error in
+#: the extension's reverse changes only extensions that are sometimes rejected (where the
+#: honest ratio is below 1), here mainly (0, 1) -> (0, 1, 3), a cell of 0.8% (see the module
+#: docstring)
+LEAST = {"extension-reduction": 200}
 STEPS = 100  # per chain
 
 
-def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=None, prior=None):
+def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=None, prior=None, least=20):
     """(p-value, cells, chains, smallest expected count) of the chi-square test of the module
-    docstring for the chain of ``moves`` started at exact draws of the restricted posterior;
-    ``prior`` (n_obs, x, P) the continuing tracks (see :func:`_oracle_log_posterior`)."""
+    docstring for the chain of ``moves`` started at exact draws of the restricted posterior,
+    with enough chains that every cell expects at least ``least`` counts; ``prior`` (n_obs,
+    x, P) the continuing tracks (see :func:`_oracle_log_posterior`)."""
     T = int(scans.max()) + 1
     n_obs = len(scans) if prior is None else prior[0]
     hyps = _component(model, pos, scans, start, moves, n_obs)
     logp = np.array([_oracle_log_posterior(model, pos, scans, T, h, arrived, prior) for h in hyps])
     prob = np.exp(logp - logp.max())
     prob /= prob.sum()
-    n = int(math.ceil(20 / prob.min()))
+    n = int(math.ceil(least / prob.min()))
     index = {h: k for k, h in enumerate(hyps)}
     rng = np.random.default_rng(seed)
     counts = np.zeros(len(hyps), dtype=np.int64)
@@ -297,9 +308,9 @@ def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=
 
 @pytest.mark.parametrize("pair", PAIRS)
 def test_each_move_pair_keeps_the_exact_posterior(pair):
-    """See the module docstring; every cell expects at least 20 counts, no pooling."""
+    """See the module docstring; every cell expects at least 20 counts (:data:`LEAST`), no pooling."""
     model, (pos, scans, start), moves = PAIRS[pair]
-    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves)
+    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, least=LEAST.get(pair, 20))
     assert cells >= 11 and least >= 20
     assert p_value > 1e-3, (pair, p_value, cells, n)
 
@@ -453,6 +464,10 @@ MUTANTS = {
     "birth reverse over ntr + 1 tracks": ("tracking/mcmcda/moves.py", "    return -math.log(ntr)\n",
                                           "    return -math.log(ntr + 1)\n", f"{_PAIR_TEST}[birth-death]",
                                           "assert p_value > 1e-3"),
+    "extension reverse over n2 + 1 - lo cuts": (
+        "tracking/mcmcda/moves.py", "    return -math.log(ntr) - math.log(n2 - shortest(w, new_rows[0]))\n",
+        "    return -math.log(ntr) - math.log(n2 + 1 - shortest(w, new_rows[0]))\n",
+        f"{_PAIR_TEST}[extension-reduction]", "assert p_value > 1e-3"),
 }
 
 
