@@ -267,3 +267,17 @@ def test_an_association_is_final_once_its_scan_leaves_the_window(scene):
                 decided.setdefault(u, tracker.assoc.get(u))
                 assert tracker.assoc.get(u) == decided[u] and scan < k - tracker.lag
     assert sum(i is not None for i in decided.values()) > 50 and moved > 0  # final ones with a track; moved ones
+
+
+def test_a_window_with_more_lone_continuing_tracks_than_half_its_reports_is_solved():
+    """A continuing track may be its anchor alone, so a window can hold more tracks than half its
+    reports: six identities far apart, each last seen a scan before the window, and one new report
+    (a hierarchical area's window in a 100 v 100 game crashed here: the chain had room for
+    N // 2 + 2 = 5 tracks)."""
+    model = MCMCDATracker.from_config(build({"tracking": {"method": "mcmcda"}})).model
+    continuing = {i: SettledTrack(scan=9, x=np.array([100.0 * i, 0.0, 0.0, 0.0]), P=np.eye(4), hits=3)
+                  for i in range(6)}
+    tracks = solve_window(model, np.array([0]), np.array([0]), np.array([[0.5, 0.0]]), 10, [],
+                          50, np.random.default_rng(0), gate=13.8, continuing=continuing, first=10)
+    led = sorted(int(-1 - t[0]) for t in tracks if t[0] < 0)
+    assert led == list(range(6))  # every identity keeps its track; the report joins identity 0 or is clutter

@@ -194,7 +194,9 @@ def run_chain(
     m = model.params(None if arrived is None else np.asarray(arrived, dtype=float).reshape(n_scans), start, n_scans)
     N = len(scans)
     prior = make_prior(N) if prior is None else prior
-    tr = -np.ones((N // 2 + 2, n_scans), dtype=np.int64)
+    # room for every track a hypothesis can hold: a continuing track may be its anchor alone, any
+    # other track has at least two reports (no move writes past this; the kernels do not check)
+    tr = -np.ones((N - prior.n_obs + prior.n_obs // 2 + 2, n_scans), dtype=np.int64)
     ntr = 0
     if init is not None and len(init):
         init = np.asarray(init, dtype=np.int64).reshape(-1, n_scans)
