@@ -45,7 +45,7 @@ def _all_pairs(n: int) -> np.ndarray:
     return pairs
 
 
-def _tree_pairs(points: np.ndarray, radius: float, tree: cKDTree) -> np.ndarray:
+def _tree_pairs(tree: cKDTree, radius: float) -> np.ndarray:
     """(m, 2) candidate pairs ``i < j`` within ``radius`` widened by ``SLACK``, ascending ``(i, j)``."""
     pairs = tree.query_pairs(radius * (1 + SLACK), output_type="ndarray")
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
@@ -68,12 +68,12 @@ def separations(points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
         nearest = float(gap.min())
     else:
         tree = cKDTree(points)
-        pairs = _tree_pairs(points, radius, tree)
+        pairs = _tree_pairs(tree, radius)
         gap = distance(points[pairs[:, 0]], points[pairs[:, 1]])
         if np.any(gap <= radius):
             nearest = float(gap.min())
         else:
-            near = _tree_pairs(points, float(tree.query(points, k=2)[0][:, 1].min()) * (1 + SLACK), tree)
+            near = _tree_pairs(tree, float(tree.query(points, k=2)[0][:, 1].min()) * (1 + SLACK))
             nearest = float(distance(points[near[:, 0]], points[near[:, 1]]).min())
     keep = gap <= radius
     return pairs[keep], gap[keep], nearest
