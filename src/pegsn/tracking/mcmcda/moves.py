@@ -523,7 +523,14 @@ def _switchable(m, w, ra, rb, c):
     """Whether exchanging the parts of rows ``ra`` and ``rb`` after scan ``c`` gives two valid
     tracks other than the pair itself (what :func:`_swap` and :func:`_same_pair` decide,
     without building the rows)."""
-    la, fa, ha, ta, lead_a = _ends(ra, c)
+    return _switchable_from(m, w, _ends(ra, c), rb, c)
+
+
+@njit(cache=True)
+def _switchable_from(m, w, ends_a, rb, c):
+    """:func:`_switchable` with the first row's :func:`_ends` at ``c`` given (the partner scan
+    computes them once for every candidate)."""
+    la, fa, ha, ta, lead_a = ends_a
     lb, fb, hb, tb, lead_b = _ends(rb, c)
     if (ta == 0 and tb == 0) or (ha == 0 and hb == 0):
         return False
@@ -531,29 +538,32 @@ def _switchable(m, w, ra, rb, c):
 
 
 @njit(cache=True)
-def _partners(m, w, tr, ntr, a, c, pick):
-    """(n, b): the number n of tracks whose tails track ``a`` can exchange after scan ``c``
-    (:func:`_switchable`) and the ``pick``-th of them, in slot order (-1 if none)."""
-    n, chosen = 0, -1
+def _partners(m, w, tr, ntr, a, c, out):
+    """The tracks whose tails track ``a`` can exchange after scan ``c`` (:func:`_switchable`),
+    in slot order, written to ``out`` (at least ``ntr`` long); returns how many."""
+    ends_a = _ends(tr[a], c)
+    n = 0
     for b in range(ntr):
-        if b != a and _switchable(m, w, tr[a], tr[b], c):
-            if n == pick:
-                chosen = b
+        if b != a and _switchable_from(m, w, ends_a, tr[b], c):
+            out[n] = b
             n += 1
-    return n, chosen
+    return n
 
 
 @njit(cache=True)
-def _switch_logq(m, w, tr, ntr, a, b, xa, xb):
+def _switch_logq(m, w, tr, ntr, a, b, xa, xb, cut=-1, n_cut=0):
     """log q of the switch that turns tracks ``a`` and ``b`` (slots) into the pair {xa, xb}:
     every cut c that does it, reached from either track first, (1 / ntr) (1 / (T - 1))
-    (1 / n_a(c) + 1 / n_b(c)) with n the partners (:func:`_partners`)."""
+    (1 / n_a(c) + 1 / n_b(c)) with n the partners (:func:`_partners`); ``n_cut`` is n_a at scan
+    ``cut``, where the proposal has counted it already (-1: nowhere)."""
     oa = np.empty(w.T, dtype=np.int64)
     ob = np.empty(w.T, dtype=np.int64)
+    found = np.empty(ntr, dtype=np.int64)
     total = 0.0
     for c in range(w.T - 1):
         if _swap(m, w, tr[a], tr[b], c, oa, ob) and _same_pair(oa, ob, xa, xb):
-            total += 1.0 / _partners(m, w, tr, ntr, a, c, -1)[0] + 1.0 / _partners(m, w, tr, ntr, b, c, -1)[0]
+            n_a = n_cut if c == cut else _partners(m, w, tr, ntr, a, c, found)
+            total += 1.0 / n_a + 1.0 / _partners(m, w, tr, ntr, b, c, found)
     return math.log(total) - math.log(ntr) - math.log(w.T - 1)
 
 
@@ -565,15 +575,16 @@ def propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf):
     window: no switch was accepted in 12,554 proposals on TAC's online example.)"""
     a = np.random.randint(0, ntr)
     c = np.random.randint(0, w.T - 1)
-    n, _ = _partners(m, w, tr, ntr, a, c, -1)
+    found = np.empty(ntr, dtype=np.int64)
+    n = _partners(m, w, tr, ntr, a, c, found)
     if n == 0:
         return 0.0, 0, 0
-    _, b = _partners(m, w, tr, ntr, a, c, np.random.randint(0, n))
+    b = found[np.random.randint(0, n)]
     _swap(m, w, tr[a], tr[b], c, buf[0], buf[1])
     rem[0], rem[1] = a, b
     new_rows[0] = buf[0]
     new_rows[1] = buf[1]
-    return _switch_logq(m, w, tr, ntr, a, b, buf[0], buf[1]), 2, 2
+    return _switch_logq(m, w, tr, ntr, a, b, buf[0], buf[1], c, n), 2, 2
 
 
 @njit(cache=True)
