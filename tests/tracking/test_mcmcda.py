@@ -345,7 +345,7 @@ def test_the_switch_partner_test_agrees_with_building_the_rows():
             for a, b in itertools.permutations(range(len(rows)), 2):
                 for c in range(T - 1):
                     built = _swap(m, w, rows[a], rows[b], c, oa, ob) and not _same_pair(oa, ob, rows[a], rows[b])
-                    assert _switchable(m, w, rows[a], rows[b], c) == built, (hyp, a, b, c)
+                    assert _switchable(m, w, rows, a, b, c) == built, (hyp, a, b, c)
                     checked += built
     assert checked > 100
 

@@ -484,12 +484,13 @@ def reverse_update(m, w, tr, ntr, owner, old_rows, new_rows, buf):
 
 
 @njit(cache=True)
-def _ends(row, c):
-    """(last report at or before scan ``c``, first report after it, reports up to c, reports
-    after it, the row's first report); -1 where there is none."""
+def _ends(rows, k, c):
+    """Of row ``k`` of ``rows``: (last report at or before scan ``c``, first report after it,
+    reports up to c, reports after it, the row's first report); -1 where there is none. (The
+    rows and an index, not a row: a row view costs the partner scan, which takes every track.)"""
     last, first_after, head, tail, lead = -1, -1, 0, 0, -1
-    for t in range(len(row)):
-        j = row[t]
+    for t in range(rows.shape[1]):
+        j = rows[k, t]
         if j >= 0:
             if lead < 0:
                 lead = j
@@ -504,7 +505,7 @@ def _ends(row, c):
 
 
 @njit(cache=True)
-def _joined_ok(m, w, last, first_after, head, tail, lead_head, lead_tail):
+def _joined_ok(pos, scans, n_obs, v_bar, d_bar, last, first_after, head, tail, lead_head, lead_tail):
     """Whether a head (``head`` reports ending at ``last``, led by ``lead_head``) followed by a
     tail (``tail`` reports from ``first_after``, led by ``lead_tail``) is a valid track: the
     parts are pieces of valid tracks, so only the junction, the anchor and the length count."""
@@ -512,39 +513,43 @@ def _joined_ok(m, w, last, first_after, head, tail, lead_head, lead_tail):
     if n == 0:
         return False
     if head > 0 and tail > 0:
-        if first_after >= w.prior.n_obs or not reachable_ij(w.pos, w.scans, last, first_after, m.v_bar, m.d_bar):
+        if first_after >= n_obs or not reachable_ij(pos, scans, last, first_after, v_bar, d_bar):
             return False
     lead = lead_head if head > 0 else lead_tail
-    return n >= (1 if lead >= w.prior.n_obs else 2)
+    return n >= (1 if lead >= n_obs else 2)
 
 
 @njit(cache=True)
-def _switchable(m, w, ra, rb, c):
-    """Whether exchanging the parts of rows ``ra`` and ``rb`` after scan ``c`` gives two valid
-    tracks other than the pair itself (what :func:`_swap` and :func:`_same_pair` decide,
-    without building the rows)."""
-    return _switchable_from(m, w, _ends(ra, c), rb, c)
-
-
-@njit(cache=True)
-def _switchable_from(m, w, ends_a, rb, c):
-    """:func:`_switchable` with the first row's :func:`_ends` at ``c`` given (the partner scan
-    computes them once for every candidate)."""
+def _switchable_ends(pos, scans, n_obs, v_bar, d_bar, ends_a, ends_b):
+    """:func:`_switchable` from the rows' :func:`_ends` at the cut. Its arguments are the window's
+    arrays and numbers, not the window and the model: the partner scan calls it for every track,
+    and a call taking those tuples costs a reference count per array they hold (20 times the
+    test itself, measured on TAC's online example)."""
     la, fa, ha, ta, lead_a = ends_a
-    lb, fb, hb, tb, lead_b = _ends(rb, c)
+    lb, fb, hb, tb, lead_b = ends_b
     if (ta == 0 and tb == 0) or (ha == 0 and hb == 0):
         return False
-    return (_joined_ok(m, w, la, fb, ha, tb, lead_a, fb) and _joined_ok(m, w, lb, fa, hb, ta, lead_b, fa))
+    return (_joined_ok(pos, scans, n_obs, v_bar, d_bar, la, fb, ha, tb, lead_a, fb)
+            and _joined_ok(pos, scans, n_obs, v_bar, d_bar, lb, fa, hb, ta, lead_b, fa))
+
+
+@njit(cache=True)
+def _switchable(m, w, rows, a, b, c):
+    """Whether exchanging the parts of rows ``a`` and ``b`` of ``rows`` after scan ``c`` gives two valid
+    tracks other than the pair itself (what :func:`_swap` and :func:`_same_pair` decide,
+    without building the rows)."""
+    return _switchable_ends(w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar, _ends(rows, a, c), _ends(rows, b, c))
 
 
 @njit(cache=True)
 def _partners(m, w, tr, ntr, a, c, out):
     """The tracks whose tails track ``a`` can exchange after scan ``c`` (:func:`_switchable`),
     in slot order, written to ``out`` (at least ``ntr`` long); returns how many."""
-    ends_a = _ends(tr[a], c)
+    pos, scans, n_obs, v_bar, d_bar = w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar
+    ends_a = _ends(tr, a, c)
     n = 0
     for b in range(ntr):
-        if b != a and _switchable_from(m, w, ends_a, tr[b], c):
+        if b != a and _switchable_ends(pos, scans, n_obs, v_bar, d_bar, ends_a, _ends(tr, b, c)):
             out[n] = b
             n += 1
     return n
@@ -590,7 +595,7 @@ def propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf):
 @njit(cache=True)
 def reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf):
     """The switch of the new pair back to the old one, over every cut and order that does it."""
-    a, b = owner[_ends(new_rows[0], -1)[4]], owner[_ends(new_rows[1], -1)[4]]  # their slots, by a report
+    a, b = owner[_ends(new_rows, 0, -1)[4]], owner[_ends(new_rows, 1, -1)[4]]  # their slots, by a report
     return _switch_logq(m, w, tr, ntr, a, b, old_rows[0], old_rows[1])
 
 
