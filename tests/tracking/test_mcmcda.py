@@ -25,7 +25,11 @@ birth-death pair test too (p = 6e-162 over 20,794 chains; 953 s at load 21, past
 cell (p = 0.23 over 2,467 chains): with a min(1, ratio) acceptance the error changes only
 extensions that are sometimes rejected, uphill ones such as (0, 1) -> (0, 1, 3), whose cell
 holds 0.8% of the posterior. At 200 counts a cell (24,666 chains, 2.5 s) it fails with
-p = 1.2e-12 (z = -6.2 in that cell) while the honest chain gives p = 0.82.
+p = 1.2e-12 (z = -6.2 in that cell) while the honest chain gives p = 0.82. The two single-scan
+moves (exchange, replacement) have their own windows, also with a continuing track; the
+exchange's reverse doubled (``+ log 2``), the replacement's reverse over one candidate more, and
+a chain that ignores the search power ``beta`` (its test: split and merge at beta = 2 against
+the exact pi^2) each fail (run of 2026-12-16, 241 s for the three at load 4.5).
 """
 
 import dataclasses
@@ -42,8 +46,9 @@ import pytest
 from scipy import stats
 
 from pegsn.tracking import kalman
-from pegsn.tracking.mcmcda import (BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE, MCMCDAModel,
-                                   log_posterior, make_prior, reachable, run_chain)
+from pegsn.tracking.mcmcda import (BIRTH, DEATH, EXCHANGE, EXTENSION, MERGE, REDUCTION, REPLACE, SPLIT, SWITCH, UPDATE,
+                                   MCMCDAModel, log_posterior, make_prior, reachable, run_chain)
+from pegsn.tracking.mcmcda.moves import N_MOVES
 
 # a tiny window: 4 scans, 6 reports, close enough that many partitions are plausible (four
 # scans, so that a track can be split and two merged)
@@ -179,6 +184,16 @@ def _valid(model, pos, scans, track, n_obs):
             and all(reachable(model, pos, scans, a, b) for a, b in itertools.pairwise(track)))
 
 
+def _at(track, scans, t):
+    """The track's report at scan ``t`` (None: none)."""
+    return next((j for j in track if scans[j] == t), None)
+
+
+def _put(track, scans, t, j):
+    """The track with its report at scan ``t`` replaced by ``j`` (None: removed)."""
+    return tuple(sorted([k for k in track if scans[k] != t] + ([] if j is None else [j]), key=lambda k: scans[k]))
+
+
 def _neighbours(model, pos, scans, hyp, move, n_obs):
     """The hypotheses one ``move`` leads to from ``hyp`` (a frozenset of tracks); reports
     ``n_obs..`` are anchors: never freed, always first."""
@@ -206,6 +221,13 @@ def _neighbours(model, pos, scans, hyp, move, n_obs):
                 for g in _growths(model, pos, scans, tr[r - 1], sorted(free + list(tr[r:]))):
                     if len(tr[:r] + g) >= lo and tr[:r] + g != tr:
                         out.add(frozenset([*rest, tr[:r] + g]))
+        elif move == REPLACE:  # at a scan after the track's first: a free report or none in its place
+            for t in range(int(scans[tr[0]]) + 1, int(scans.max()) + 1):
+                for j in [k for k in free if scans[k] == t] + ([None] if _at(tr, scans, t) is not None else []):
+                    if _at(tr, scans, t) is None or _at(tr, scans, t) < n_obs:
+                        new = _put(tr, scans, t, j)
+                        if _valid(model, pos, scans, new, n_obs):
+                            out.add(frozenset([*rest, new]))
     if move == BIRTH and not tracks:
         out |= {frozenset([(j, *g)]) for j in free for g in _growths(model, pos, scans, j,
                                                                       [i for i in free if i != j]) if g}
@@ -214,6 +236,13 @@ def _neighbours(model, pos, scans, hyp, move, n_obs):
         ta, tb = tracks[a], tracks[b]
         if move == MERGE and tb[0] < n_obs and reachable(model, pos, scans, ta[-1], tb[0]):
             out.add(frozenset([*rest, ta + tb]))
+        if move == EXCHANGE and a < b:  # their reports at one scan exchanged (a report and none too)
+            for t in range(int(scans.max()) + 1):
+                ja, jb = _at(ta, scans, t), _at(tb, scans, t)
+                if ja != jb and all(j is None or j < n_obs for j in (ja, jb)):
+                    xa, xb = _put(ta, scans, t, jb), _put(tb, scans, t, ja)
+                    if xa and xb and _valid(model, pos, scans, xa, n_obs) and _valid(model, pos, scans, xb, n_obs):
+                        out.add(frozenset([*rest, xa, xb]))
         if move == SWITCH and a < b:
             for c in range(int(scans.max())):
                 xa = tuple(j for j in ta if scans[j] <= c) + tuple(j for j in tb if scans[j] > c)
@@ -278,10 +307,15 @@ PAIRS = {
     "update": (PAIR_MODEL, EXTEND, (UPDATE,)),
     "switch": (PAIR_MODEL, CROSSING, (SWITCH,)),
     "switch-three": (PAIR_MODEL, THREE_LANES, (SWITCH,)),
-    "all": (PAIR_MODEL, SMALL, tuple(range(8))),
+    "exchange": (PAIR_MODEL, CROSSING, (EXCHANGE,)),
+    "exchange-three": (PAIR_MODEL, THREE_LANES, (EXCHANGE,)),
+    "replace": (PAIR_MODEL, EXTEND, (REPLACE,)),
+    "all": (PAIR_MODEL, SMALL, tuple(range(N_MOVES))),
+    # the chain of pi^beta (:class:`MCMCDAModel` ``beta``) against the exact pi^2
+    "split-merge-beta-2": (dataclasses.replace(PAIR_MODEL, beta=2.0), SPLIT_MERGE, (SPLIT, MERGE)),
 }
 #: the window's last scans still partly in transit (share of their reports arrived)
-INCOMPLETE = {"all-incomplete": (PAIR_MODEL, SMALL, tuple(range(8)), [1.0, 0.6, 0.2]),
+INCOMPLETE = {"all-incomplete": (PAIR_MODEL, SMALL, tuple(range(N_MOVES)), [1.0, 0.6, 0.2]),
               "split-merge-incomplete": (PAIR_MODEL, SPLIT_MERGE, (SPLIT, MERGE), [1.0, 1.0, 1.0, 0.9, 0.5, 0.1])}
 #: the smallest expected count per cell where 20 is too few to see a factor of 2: an error in
 #: the extension's reverse changes only extensions that are sometimes rejected (where the
@@ -299,7 +333,7 @@ def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=
     T = int(scans.max()) + 1
     n_obs = len(scans) if prior is None else prior[0]
     hyps = _component(model, pos, scans, start, moves, n_obs)
-    logp = np.array([_oracle_log_posterior(model, pos, scans, T, h, arrived, prior) for h in hyps])
+    logp = model.beta * np.array([_oracle_log_posterior(model, pos, scans, T, h, arrived, prior) for h in hyps])
     prob = np.exp(logp - logp.max())
     prob /= prob.sum()
     n = int(math.ceil(least / prob.min()))
@@ -410,12 +444,14 @@ CONTINUING_EXTEND = _continuing([([0, 0], [1.5, 0], range(2), True), ([0, 0], [1
 # a continuing track crossing a new one, the new one with a gap
 CONTINUING_CROSSING = _continuing([([0, 0], [1.5, 0.6], range(5), True), ([0, 3], [1.5, -0.6], [0, 1, 3, 4], True)],
                                   np.array([[-1.5, -0.6, 1.5, 0.6]]), np.array([_ANCHOR_P]))
-PRIOR_CASES = {"all-continuing": (PAIR_MODEL, CONTINUING, tuple(range(8)), None),
-               "all-continuing-incomplete": (PAIR_MODEL, CONTINUING, tuple(range(8)), [1.0, 1.0, 1.0, 0.6]),
+PRIOR_CASES = {"all-continuing": (PAIR_MODEL, CONTINUING, tuple(range(N_MOVES)), None),
+               "all-continuing-incomplete": (PAIR_MODEL, CONTINUING, tuple(range(N_MOVES)), [1.0, 1.0, 1.0, 0.6]),
                "split-merge-continuing": (PAIR_MODEL, CONTINUING_SPLIT, (SPLIT, MERGE), None),
                "extension-reduction-continuing": (PAIR_MODEL, CONTINUING_EXTEND, (EXTENSION, REDUCTION), None),
                "update-continuing": (PAIR_MODEL, CONTINUING_EXTEND, (UPDATE,), None),
-               "switch-continuing": (PAIR_MODEL, CONTINUING_CROSSING, (SWITCH,), None)}
+               "switch-continuing": (PAIR_MODEL, CONTINUING_CROSSING, (SWITCH,), None),
+               "exchange-continuing": (PAIR_MODEL, CONTINUING_CROSSING, (EXCHANGE,), None),
+               "replace-continuing": (PAIR_MODEL, CONTINUING_EXTEND, (REPLACE,), None)}
 
 
 @pytest.mark.parametrize("case", PRIOR_CASES)
@@ -499,6 +535,19 @@ MUTANTS = {
     "birth reverse over ntr + 1 tracks": ("tracking/mcmcda/moves.py", "    return -math.log(ntr)\n",
                                           "    return -math.log(ntr + 1)\n", f"{_PAIR_TEST}[birth-death]",
                                           "assert p_value > 1e-3"),
+    "exchange reverse doubled": (
+        "tracking/mcmcda/moves.py",
+        "    return _exchange_logq(m, w, tr, ntr, a, b, t, _exchange_partners(m, w, tr, ntr, a, t, found))\n",
+        "    return _exchange_logq(m, w, tr, ntr, a, b, t, _exchange_partners(m, w, tr, ntr, a, t, found)) + 0.6931\n",
+        f"{_PAIR_TEST}[exchange]", "assert p_value > 1e-3"),
+    "replace reverse counts one more": (
+        "tracking/mcmcda/moves.py",
+        "    return -math.log(ntr) - math.log(w.T) - math.log(_replacements(m, w, tr, ntr, owner, a, t, found))\n",
+        "    return -math.log(ntr) - math.log(w.T) - math.log(_replacements(m, w, tr, ntr, owner, a, t, found) + 1)\n",
+        f"{_PAIR_TEST}[replace]", "assert p_value > 1e-3"),
+    "chain ignores beta": ("tracking/mcmcda/chain.py", "            log_alpha = m.beta * delta + log_rev - log_fwd\n",
+                           "            log_alpha = delta + log_rev - log_fwd\n", f"{_PAIR_TEST}[split-merge-beta-2]",
+                           "assert p_value > 1e-3"),
     "extension reverse over n2 + 1 - lo cuts": (
         "tracking/mcmcda/moves.py", "    return -math.log(ntr) - math.log(n2 - shortest(w, new_rows[0]))\n",
         "    return -math.log(ntr) - math.log(n2 + 1 - shortest(w, new_rows[0]))\n",

@@ -28,6 +28,7 @@ from pegsn.tracking.online import MCMCDATracker
 
 SIZE, SCANS, P_D, FALSE_ALARMS, WINDOW = 100.0, 100, 0.7, 30.0, 14
 BIRTHS, P_Z, SPEED_STD, Q_STD, R_STD = 3.8, 0.05, 1.0, 0.1, 0.5
+BETA = 2.0
 
 
 def scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -52,10 +53,12 @@ def scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 
 
 def model() -> MCMCDAModel:
-    """The scene's own model (the tracker knows the scene's parameters, as in TAC)."""
+    """The scene's own model (the tracker knows the scene's parameters, as in TAC), searched at
+    ``BETA`` (the chain samples the posterior squared, whose MAP is the posterior's:
+    :class:`~pegsn.tracking.mcmcda.MCMCDAModel`)."""
     return MCMCDAModel(scan_period_s=1.0, q_std=Q_STD, r_std=R_STD, v0_std=SPEED_STD, p_d=P_D, p_z=P_Z,
                        birth_density=BIRTHS / SIZE**2, false_alarm_density=FALSE_ALARMS / SIZE**2,
-                       v_bar=3 * SPEED_STD + 4 * R_STD, d_bar=4, gamma=0.1)
+                       v_bar=3 * SPEED_STD + 4 * R_STD, d_bar=4, gamma=0.1, beta=BETA)
 
 
 def links(groups) -> set[tuple[int, int]]:

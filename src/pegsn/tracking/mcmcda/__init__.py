@@ -1,15 +1,16 @@
 """Multi-scan MCMC data association (Oh, Russell, Sastry, IEEE TAC 54(3), 2009, section V).
 
 :mod:`.model` the posterior of eq. (9) and the Kalman filter it scores tracks with;
-:mod:`.moves` the eight moves of section V-A, each proposal beside its reverse;
+:mod:`.moves` the eight moves of section V-A and two single-scan ones, each proposal beside its reverse;
 :mod:`.chain` the Metropolis-Hastings loop over a window and its MAP estimate.
 """
 
 from pegsn.tracking.mcmcda.chain import ChainResult, run_chain
 from pegsn.tracking.mcmcda.model import (MCMCDAModel, Prior, filter_track, log_posterior, make_prior, reachable,
                                          track_scores)
-from pegsn.tracking.mcmcda.moves import BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE
+from pegsn.tracking.mcmcda.moves import (BIRTH, DEATH, EXCHANGE, EXTENSION, MERGE, REDUCTION, REPLACE, SPLIT,
+                                         SWITCH, UPDATE)
 
-__all__ = ["BIRTH", "DEATH", "EXTENSION", "MERGE", "REDUCTION", "SPLIT", "SWITCH", "UPDATE", "ChainResult",
-           "MCMCDAModel", "Prior", "filter_track", "log_posterior", "make_prior", "reachable", "run_chain",
+__all__ = ["BIRTH", "DEATH", "EXCHANGE", "EXTENSION", "MERGE", "REDUCTION", "REPLACE", "SPLIT", "SWITCH", "UPDATE",
+           "ChainResult", "MCMCDAModel", "Prior", "filter_track", "log_posterior", "make_prior", "reachable", "run_chain",
            "track_scores"]

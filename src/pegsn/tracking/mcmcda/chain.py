@@ -1,10 +1,11 @@
 """The Metropolis-Hastings chain of MCMCDA on one window (TAC section V-A and Algorithm 3).
 
 Each step draws a move type from ``xi(K, move)`` (uniform over the moves allowed with ``K``
-tracks: birth only for K = 0, no merge or switch for K = 1), lets the move propose
+tracks: birth only for K = 0, no merge, switch or exchange for K = 1), lets the move propose
 (:mod:`.moves`), rescores only the tracks it changes (:func:`.model.track_score`) and accepts
-with ``min(1, pi(w') xi(K', rev) q_rev / (pi(w) xi(K, move) q))``. The best hypothesis seen
-is the MAP estimate. The loop is compiled with numba.
+with ``min(1, (pi(w') / pi(w))^beta xi(K', rev) q_rev / (xi(K, move) q))``: the chain samples
+``pi^beta`` (``MCMCDAModel.beta``; 1, eq. 9 itself, by default), whose mode is pi's. The best
+hypothesis seen is the MAP estimate. The loop is compiled with numba.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from pegsn.tracking.mcmcda.model import MCMCDAModel, Prior, make_prior, track_score
-from pegsn.tracking.mcmcda.moves import REVERSE, Window, draw_move, log_xi, neighbourhoods, propose, reverse
+from pegsn.tracking.mcmcda.moves import N_MOVES, REVERSE, Window, draw_move, log_xi, neighbourhoods, propose, reverse
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class ChainResult:
 
     tracks : (K, T) report indices of the MAP hypothesis (-1: no report at that scan)
     log_posterior : its log posterior (up to the constant of eq. 9)
-    accepted : (8,) accepted proposals per move type; proposed : (8,) proposals per type
+    accepted : (N_MOVES,) accepted proposals per move type; proposed : (N_MOVES,) proposals per type
     visits : (n_samples, N) int16 canonical hypothesis after each step (each report's label is
         the index of its track's first report, -1 a false alarm), only when recorded
     final : (K', T) the chain's last state
@@ -111,8 +112,8 @@ def _chain(m, w, tr, ntr, n_samples, seed, record, allowed):
     logpost = w.prior.n_obs * m.log_fa + score[:ntr].sum()
     best = tr[:ntr].copy()
     best_lp = logpost
-    accepted = np.zeros(8, dtype=np.int64)
-    proposed = np.zeros(8, dtype=np.int64)
+    accepted = np.zeros(N_MOVES, dtype=np.int64)
+    proposed = np.zeros(N_MOVES, dtype=np.int64)
     visits = np.zeros((n_samples if record else 0, N), dtype=np.int16)
 
     buf = np.empty((3, T), dtype=np.int64)
@@ -143,7 +144,7 @@ def _chain(m, w, tr, ntr, n_samples, seed, record, allowed):
                 delta += new_scores[b]
             ntr = _replace(tr, ntr, owner, score, rem, n_rem, new_rows, new_scores, n_new, slots)
             log_rev = log_xi(ntr, REVERSE[move]) + reverse(move, m, w, tr, ntr, owner, old_rows, new_rows, buf)
-            log_alpha = delta + log_rev - log_fwd
+            log_alpha = m.beta * delta + log_rev - log_fwd
             if log_alpha >= 0 or np.random.random() < math.exp(log_alpha):
                 accepted[move] += 1
                 logpost += delta
@@ -167,7 +168,7 @@ def run_chain(
     rng: np.random.Generator,
     init: np.ndarray | None = None,
     record: bool = False,
-    moves: tuple[int, ...] = tuple(range(8)),
+    moves: tuple[int, ...] = tuple(range(N_MOVES)),
     arrived: np.ndarray | None = None,
     prior: Prior | None = None,
     start: int | None = None,
@@ -206,9 +207,9 @@ def run_chain(
         tr[ntr, scans[j]] = j
         ntr += 1
     if n_scans < 2:
-        return ChainResult(tr[:0], prior.n_obs * m.log_fa, np.zeros(8, int), np.zeros(8, int), None, tr[:0])
+        return ChainResult(tr[:0], prior.n_obs * m.log_fa, np.zeros(N_MOVES, int), np.zeros(N_MOVES, int), None, tr[:0])
     seed = int(rng.integers(0, 2**31 - 1))
-    allowed = np.zeros(8, dtype=np.bool_)
+    allowed = np.zeros(N_MOVES, dtype=np.bool_)
     allowed[list(moves)] = True
     w = Window(pos, scans, n_scans, *neighbourhoods(pos, scans, m.v_bar, m.d_bar), prior)
     best, best_lp, accepted, proposed, visits, final = _chain(m, w, tr, ntr, n_samples, seed, record, allowed)

@@ -68,6 +68,7 @@ class Params(NamedTuple):
     v_bar: float
     d_bar: int
     gamma: float
+    beta: float  # the power of the posterior the chain samples
     zeta: np.ndarray  # (d_bar,) the law of a growing track's gap
     log_miss_t: np.ndarray  # (T,) log(1 - p_d a_t) per window scan; empty: no report is late
     log_tail: np.ndarray  # (T,) log of a track's end term after its last report at each scan; empty: as eq. (9)
@@ -108,6 +109,10 @@ class MCMCDAModel:
     v_bar : the largest speed of the neighbourhoods, noise included [m/s]
     d_bar : the longest gap between consecutive reports of a track [scans]
     gamma : stop probability of a growing track, in (0, 1)
+    beta : the power of the posterior the chain samples, >= 1 (:mod:`.chain`): 1 samples eq. (9)
+      itself; above 1 the chain samples ``pi^beta``, whose mode is the same, and climbs to it
+      faster, which is all a tracker that reports the MAP needs (on TAC's online example, seed 0,
+      10,000 steps: F1 0.859 at 1, 0.879 at 2, 0.878 at 3, 0.876 at 4)
 
     The gap of a growing track is drawn from ``zeta(d)`` proportional to ``(1 - p_d)^(d - 1)``
     on 1..d_bar (the law of the gap between two detections of a target), not uniformly: the
@@ -126,6 +131,7 @@ class MCMCDAModel:
     v_bar: float = 6.0
     d_bar: int = 3
     gamma: float = 0.1
+    beta: float = 1.0
 
     def params(self, arrived: np.ndarray | None = None, start: int | None = None, n_scans: int = 0) -> Params:
         """The named constants the compiled kernels read; ``arrived`` (T,) see :meth:`late_terms`,
@@ -147,6 +153,7 @@ class MCMCDAModel:
             v_bar=float(self.v_bar),
             d_bar=int(self.d_bar),
             gamma=float(self.gamma),
+            beta=float(self.beta),
             zeta=self.zeta(),
             log_miss_t=log_miss_t,
             log_tail=log_tail,

@@ -1,4 +1,9 @@
-"""The eight moves of TAC section V-A, each proposal beside the probability of its reverse.
+"""The eight moves of TAC section V-A and two of ours, each proposal beside the probability of its reverse.
+
+Ours (9, 10) change one scan of a track, the errors the eight leave on TAC's online example: the
+exchange swaps two tracks' reports at one scan (crossing targets; the switch needs two moves for
+it), the replacement puts an unused report, or none, in the place of a track's report or gap (a
+false alarm inside a track, a report missing from it).
 
 Every move comes as ``propose_<move>`` and ``reverse_<move>``. ``propose`` draws a change of
 the hypothesis in the current state: it writes the slots of the tracks it removes to ``rem``
@@ -8,7 +13,7 @@ probability that the reverse move proposes the way back (the old rows are ``old_
 move type's own probability ``xi(K, move)`` (:func:`log_xi`) is left to the chain, which
 applies it to both directions, so that no move can forget it. Where two routes lead to the
 same hypothesis (an update cut at different reports, a switch at different times or from
-either track first) their probabilities are summed.
+either track first, an exchange from either track first) their probabilities are summed.
 
 "Growing" a track (birth, extension, update) repeats: stop with probability ``gamma`` once
 the track has two reports; draw a gap ``d`` from ``zeta`` on 1..d_bar; pick uniformly an
@@ -34,9 +39,11 @@ from numba import njit
 
 from pegsn.tracking.mcmcda.model import Prior, reachable_ij
 
-BIRTH, DEATH, SPLIT, MERGE, EXTENSION, REDUCTION, UPDATE, SWITCH = range(8)
+BIRTH, DEATH, SPLIT, MERGE, EXTENSION, REDUCTION, UPDATE, SWITCH, EXCHANGE, REPLACE = range(10)
+N_MOVES = 10
 #: the move that undoes each move, by move type
-REVERSE = np.array([DEATH, BIRTH, MERGE, SPLIT, REDUCTION, EXTENSION, UPDATE, SWITCH], dtype=np.int64)
+REVERSE = np.array([DEATH, BIRTH, MERGE, SPLIT, REDUCTION, EXTENSION, UPDATE, SWITCH, EXCHANGE, REPLACE],
+                   dtype=np.int64)
 _NEG_INF = -np.inf
 
 
@@ -84,8 +91,8 @@ def log_xi(K, move):
     if K == 0:
         return 0.0 if move == BIRTH else _NEG_INF
     if K == 1:
-        return _NEG_INF if move == MERGE or move == SWITCH else -math.log(6.0)
-    return -math.log(8.0)
+        return _NEG_INF if move == MERGE or move == SWITCH or move == EXCHANGE else -math.log(7.0)
+    return -math.log(10.0)
 
 
 @njit(cache=True)
@@ -93,8 +100,8 @@ def draw_move(K):
     if K == 0:
         return BIRTH
     if K == 1:
-        return (BIRTH, DEATH, SPLIT, EXTENSION, REDUCTION, UPDATE)[np.random.randint(0, 6)]
-    return np.random.randint(0, 8)
+        return (BIRTH, DEATH, SPLIT, EXTENSION, REDUCTION, UPDATE, REPLACE)[np.random.randint(0, 7)]
+    return np.random.randint(0, 10)
 
 
 # -- growing a track ----------------------------------------------------------------------
@@ -599,6 +606,164 @@ def reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf):
     return _switch_logq(m, w, tr, ntr, a, b, old_rows[0], old_rows[1])
 
 
+# -- exchange and replacement at one scan (each its own reverse) -----------------------------
+
+
+@njit(cache=True)
+def _fits(pos, scans, n_obs, v_bar, d_bar, rows, k, t, z):
+    """Whether the valid row ``k`` of ``rows`` with its report at scan ``t`` replaced by ``z`` (-1:
+    none) is a valid track: no anchor moves or is passed, the new neighbours reach each other,
+    and the track keeps ``lo`` reports (see the module docstring). The window's arrays and
+    numbers, not its tuple, as in :func:`_switchable_ends`."""
+    y = rows[k, t]
+    if y >= n_obs or z >= n_obs:
+        return False
+    prev, nxt, n, lead = -1, -1, 0, -1
+    for s in range(rows.shape[1]):
+        j = rows[k, s]
+        if j >= 0 and s != t:
+            n += 1
+            if s < t:
+                prev = j
+                if lead < 0:
+                    lead = j
+            elif nxt < 0:
+                nxt = j
+    if z >= 0:
+        n += 1
+        if prev >= 0 and not reachable_ij(pos, scans, prev, z, v_bar, d_bar):
+            return False
+        if nxt >= 0 and (nxt >= n_obs or not reachable_ij(pos, scans, z, nxt, v_bar, d_bar)):
+            return False
+        if lead < 0:
+            lead = z
+    else:
+        if prev >= 0 and nxt >= 0 and not reachable_ij(pos, scans, prev, nxt, v_bar, d_bar):
+            return False
+        if lead < 0:
+            lead = nxt
+    return n >= (1 if lead >= n_obs else 2)
+
+
+@njit(cache=True)
+def _exchange_partners(m, w, tr, ntr, a, t, out):
+    """The tracks b that can exchange their reports at scan ``t`` with track ``a`` (either may be
+    none, not both), both staying valid (:func:`_fits`), in slot order, written to ``out`` (at
+    least ``ntr`` long); returns how many."""
+    pos, scans, n_obs, v_bar, d_bar = w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar
+    y = tr[a, t]
+    n = 0
+    for b in range(ntr):
+        z = tr[b, t]
+        if (b != a and z != y and _fits(pos, scans, n_obs, v_bar, d_bar, tr, a, t, z)
+                and _fits(pos, scans, n_obs, v_bar, d_bar, tr, b, t, y)):
+            out[n] = b
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _exchange_logq(m, w, tr, ntr, a, b, t, n_a):
+    """log q of the exchange of the reports of tracks ``a`` and ``b`` at scan ``t``, drawn from
+    either track first: (1 / ntr) (1 / T) (1 / n_a + 1 / n_b), n the partners
+    (:func:`_exchange_partners`; ``n_a`` counted already)."""
+    found = np.empty(ntr, dtype=np.int64)
+    n_b = _exchange_partners(m, w, tr, ntr, b, t, found)
+    return math.log(1.0 / n_a + 1.0 / n_b) - math.log(ntr) - math.log(w.T)
+
+
+@njit(cache=True)
+def _changed_scan(old, new):
+    """The first scan where two rows differ (-1: none)."""
+    for t in range(len(old)):
+        if old[t] != new[t]:
+            return t
+    return -1
+
+
+@njit(cache=True)
+def propose_exchange(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn track a, a scan t uniform on 0..T-1, and a partner b uniform among the
+    tracks that can exchange their reports at t with a (:func:`_exchange_partners`): the two
+    reports (or a report and a gap) exchanged. The single-scan swap between crossing targets,
+    for which the switch needs two moves, one on each side of the scan, the first often downhill."""
+    a = np.random.randint(0, ntr)
+    t = np.random.randint(0, w.T)
+    found = np.empty(ntr, dtype=np.int64)
+    n = _exchange_partners(m, w, tr, ntr, a, t, found)
+    if n == 0:
+        return 0.0, 0, 0
+    b = found[np.random.randint(0, n)]
+    new_rows[0] = tr[a]
+    new_rows[1] = tr[b]
+    new_rows[0, t], new_rows[1, t] = tr[b, t], tr[a, t]
+    rem[0], rem[1] = a, b
+    return _exchange_logq(m, w, tr, ntr, a, b, t, n), 2, 2
+
+
+@njit(cache=True)
+def reverse_exchange(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """The exchange of the new pair's reports at that scan back, from either track first."""
+    t = _changed_scan(old_rows[0], new_rows[0])
+    a, b = owner[_ends(new_rows, 0, -1)[4]], owner[_ends(new_rows, 1, -1)[4]]  # their slots, by a report
+    found = np.empty(ntr, dtype=np.int64)
+    return _exchange_logq(m, w, tr, ntr, a, b, t, _exchange_partners(m, w, tr, ntr, a, t, found))
+
+
+@njit(cache=True)
+def _replacements(m, w, tr, ntr, owner, a, t, out):
+    """What may take the place of track ``a``'s report at scan ``t``, or fill its gap there: an
+    unused report (in the neighbourhood L(y, t) of a's last report y before t) or, where a has a
+    report at t, none; written to ``out`` (at least width + 1 long: an unused report's index, -1
+    for none); returns how many. None for a track with no report before t."""
+    prev = -1
+    for s in range(t):
+        if tr[a, s] >= 0:
+            prev = tr[a, s]
+    if prev < 0:
+        return 0
+    pos, scans, n_obs, v_bar, d_bar = w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar
+    n = 0
+    d = t - scans[prev]
+    if d <= d_bar:
+        for q in range(w.cnt[prev, d - 1]):
+            z = w.nbr[prev, d - 1, q]
+            if owner[z] < 0 and _fits(pos, scans, n_obs, v_bar, d_bar, tr, a, t, z):
+                out[n] = z
+                n += 1
+    if tr[a, t] >= 0 and _fits(pos, scans, n_obs, v_bar, d_bar, tr, a, t, -1):
+        out[n] = -1
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def propose_replace(m, w, tr, ntr, owner, rem, new_rows, buf):
+    """A uniformly drawn track a, a scan t uniform on 0..T-1, and a replacement uniform among
+    :func:`_replacements`: a's report at t (if any) becomes a false alarm and the unused report
+    (or none) takes its place. A false alarm inside a track, or a report missing from it, which
+    extension and update reach only by regrowing the whole tail."""
+    a = np.random.randint(0, ntr)
+    t = np.random.randint(0, w.T)
+    found = np.empty(w.nbr.shape[2] + 1, dtype=np.int64)
+    n = _replacements(m, w, tr, ntr, owner, a, t, found)
+    if n == 0:
+        return 0.0, 0, 0
+    rem[0] = a
+    new_rows[0] = tr[a]
+    new_rows[0, t] = found[np.random.randint(0, n)]
+    return -math.log(ntr) - math.log(w.T) - math.log(n), 1, 1
+
+
+@njit(cache=True)
+def reverse_replace(m, w, tr, ntr, owner, old_rows, new_rows, buf):
+    """The replacement that puts the old report (or gap) back."""
+    t = _changed_scan(old_rows[0], new_rows[0])
+    a = owner[_ends(new_rows, 0, -1)[4]]
+    found = np.empty(w.nbr.shape[2] + 1, dtype=np.int64)
+    return -math.log(ntr) - math.log(w.T) - math.log(_replacements(m, w, tr, ntr, owner, a, t, found))
+
+
 # -- by move type --------------------------------------------------------------------------
 
 
@@ -619,7 +784,11 @@ def propose(move, m, w, tr, ntr, owner, rem, new_rows, buf):
         return propose_reduction(m, w, tr, ntr, owner, rem, new_rows, buf)
     if move == UPDATE:
         return propose_update(m, w, tr, ntr, owner, rem, new_rows, buf)
-    return propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == SWITCH:
+        return propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf)
+    if move == EXCHANGE:
+        return propose_exchange(m, w, tr, ntr, owner, rem, new_rows, buf)
+    return propose_replace(m, w, tr, ntr, owner, rem, new_rows, buf)
 
 
 @njit(cache=True)
@@ -639,4 +808,8 @@ def reverse(move, m, w, tr, ntr, owner, old_rows, new_rows, buf):
         return reverse_reduction(m, w, tr, ntr, owner, old_rows, new_rows, buf)
     if move == UPDATE:
         return reverse_update(m, w, tr, ntr, owner, old_rows, new_rows, buf)
-    return reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == SWITCH:
+        return reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    if move == EXCHANGE:
+        return reverse_exchange(m, w, tr, ntr, owner, old_rows, new_rows, buf)
+    return reverse_replace(m, w, tr, ntr, owner, old_rows, new_rows, buf)
