@@ -227,6 +227,22 @@ def test_the_configured_gate_reaches_the_greedy_seed(scene, monkeypatch, method)
     assert gates and set(gates) == {5.5}
 
 
+@pytest.mark.parametrize("p_de", [0.01, 0.05, 0.3, 0.5, 0.9])
+@pytest.mark.parametrize("n_supernodes", [1, 4, 49])
+def test_the_network_delay_law_is_scipy_negative_binomial_bit_for_bit(p_de, n_supernodes):
+    """network_arrival's incomplete beta is exactly ``scipy.stats.nbinom.cdf`` (the oracle, which the
+    tracker no longer imports), at 2, 4 and 8 hops and every age."""
+    from scipy.stats import nbinom
+
+    from pegsn.tracking.online import AGES, network_arrival
+
+    config = build({"tracking": {"method": "mcmcda"}, "network": {"p_de": p_de, "n_supernodes": n_supernodes}})
+    net, region = config.network, config.region
+    hops = max(1, math.ceil(math.sqrt(region.area / net.n_supernodes) / math.sqrt(2) / net.r_t))
+    delays = np.floor(np.arange(AGES) * config.sim.scan_period_s / config.delay_step_s + 1e-9)
+    np.testing.assert_array_equal(network_arrival(config, AGES), nbinom.cdf(delays, hops, 1.0 - p_de))
+
+
 def test_window_and_lag_derived_from_the_network_delay_law_unless_set():
     from pegsn.tracking.online import network_arrival, window_and_lag
 

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.stats import nbinom
+from scipy.special import betainc
 
 from pegsn.config import Config
 from pegsn.network.base import Reports
@@ -75,12 +75,14 @@ def network_arrival(config: Config, n: int) -> np.ndarray:
     Taken for the farthest node of a supernode's cell (the deployment's near-square cells,
     :func:`pegsn.network.deployment.grid`), about half the cell's diagonal away, ``k =
     ceil(that / r_t)`` hops: its number of delays is negative binomial(k, 1 - p_de), each
-    ``delay_step_s`` long."""
+    ``delay_step_s`` long. Its CDF at ``d`` delays is the regularized incomplete beta ``I_{1 - p_de}(k,
+    d + 1)``, the very function (Boost's) ``scipy.stats.nbinom.cdf`` evaluates, without the import of
+    ``scipy.stats`` (about 0.4 s of every process's start)."""
     net, region = config.network, config.region
     side = math.sqrt(region.area / net.n_supernodes)
     hops = max(1, math.ceil(side / math.sqrt(2) / net.r_t))
     delays = np.floor(np.arange(n) * config.sim.scan_period_s / config.delay_step_s + 1e-9)
-    return np.ones(n) if net.p_de <= 0 else nbinom.cdf(delays, hops, 1.0 - net.p_de)
+    return np.ones(n) if net.p_de <= 0 else betainc(hops, delays + 1.0, 1.0 - net.p_de)
 
 
 def delay_law(config: Config, n: int = AGES) -> np.ndarray:
