@@ -49,12 +49,14 @@ from scipy.special import betainc
 
 from pegsn.config import Config
 from pegsn.network.base import Reports
-from pegsn.tracking import kalman
+from pegsn.tracking import kalman, mcmcda
 from pegsn.tracking.base import Track
 from pegsn.tracking.gnn import gated_assignment
 from pegsn.tracking.mcmcda import (MCMCDAModel, Prior, filter_track, make_prior, reachable, run_chain,
                                    track_scores)
 
+#: the compiled kernels the tracker calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = mcmcda.KERNELS
 #: the share of reports that arrive within ``tracking.max_delay`` when it is derived
 DELAY_QUANTILE = 0.99
 #: p_bar of TAC's bound on d_bar: the confidence that a live track's gap is at most d_bar

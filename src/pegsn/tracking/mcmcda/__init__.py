@@ -5,11 +5,15 @@
 :mod:`.chain` the Metropolis-Hastings loop over a window and its MAP estimate.
 """
 
+from pegsn.tracking.mcmcda import chain, model, moves
 from pegsn.tracking.mcmcda.chain import ChainResult, run_chain
 from pegsn.tracking.mcmcda.model import (MCMCDAModel, Prior, filter_track, log_posterior, make_prior, reachable,
                                          track_scores)
 from pegsn.tracking.mcmcda.moves import BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE
 
-__all__ = ["BIRTH", "DEATH", "EXTENSION", "MERGE", "REDUCTION", "SPLIT", "SWITCH", "UPDATE", "ChainResult",
+#: the compiled kernels that the functions above call, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (chain._chain, moves.neighbourhoods, model.track_score, model._filter_row, model.reachable_ij)
+
+__all__ = ["BIRTH", "DEATH", "EXTENSION", "KERNELS", "MERGE", "REDUCTION", "SPLIT", "SWITCH", "UPDATE", "ChainResult",
            "MCMCDAModel", "Prior", "filter_track", "log_posterior", "make_prior", "reachable", "run_chain",
            "track_scores"]
