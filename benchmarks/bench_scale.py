@@ -19,7 +19,15 @@ stays warm; ``git worktree remove`` it when done): the default game, or the one 
 ``--games`` times per process after a warm-up game, in ``--rounds`` rounds of one process per tree,
 the tree that goes first alternating. Each game's ``wall_time_s`` (the game's own clock) is kept; the
 medians, their ratio and the real-time factors are printed, and the median of each process's first game
-(``first_game_wall_s``: what ``pegsn run --json`` reports, numba's loading of its cached kernels included).
+(``first_game_wall_s``: what ``pegsn run --json`` reports; in a tree older than ``kernel_load_s``, numba's
+loading of its cached kernels included).
+
+With ``--cli`` too, ``--versus`` times instead whole ``pegsn run --json`` processes (``--rounds`` per
+tree, alternating, each writing into a fresh temporary folder): per tree the medians of the process's
+wall time from start to exit (``process_s``, Python's start-up, imports, the game, the picture and the
+files), of its CPU time (``process_cpu_s``, user and system), and of the ``wall_time_s`` and
+``kernel_load_s`` it printed (0 for a tree that does not report it); ``ratio`` is this tree's over the
+baseline's, for each.
 
 With ``--sizes`` too, ``--versus`` plays the N v N games of ``--sizes`` and ``--seeds`` with their layers
 timed (after a 5 v 5 warm-up) in each tree, per round, and prints each game and the medians.
@@ -33,6 +41,7 @@ turns; ``identical`` says whether captures, collisions and smallest separations 
         [--safety-sizes 50 100] [--safety-seeds 5] [--set tracking.method=mcmcda] [--out scale.json]
     .venv/bin/python benchmarks/bench_scale.py --bookkeeping 1d8ab4c [--sizes 50 100 200 400]
     .venv/bin/python benchmarks/bench_scale.py --versus main [--rounds 5] [--games 5] [--set ...]
+    .venv/bin/python benchmarks/bench_scale.py --versus main --cli [--rounds 9] [--set ...]
 """
 
 from __future__ import annotations
@@ -44,6 +53,7 @@ import importlib.util
 import inspect
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -184,6 +194,7 @@ else:
     first = sim.run(cfg)  # warm-up; its time is what a process's one game (pegsn run --json) reports
     results = [sim.run(cfg) for _ in range(games)]
     print(json.dumps({"wall_s": [r.wall_time_s for r in results], "first_wall_s": first.wall_time_s,
+                      "first_kernel_load_s": getattr(first, "kernel_load_s", 0.0),
                       "simulated_s": results[0].duration_s, "captured": len(results[0].captures)}))
 """
 
@@ -231,6 +242,7 @@ def versus(revision: str, overrides: list[str], rounds: int, games: int) -> dict
     trees = {"this": ROOT, "baseline": worktree_at(revision)}
     walls: dict[str, list[float]] = {"this": [], "baseline": []}
     firsts: dict[str, list[float]] = {"this": [], "baseline": []}
+    first_loads: dict[str, list[float]] = {"this": [], "baseline": []}
     outcome, loads = {}, []
     for r in range(rounds):
         for name in (("this", "baseline") if r % 2 == 0 else ("baseline", "this")):
@@ -238,6 +250,7 @@ def versus(revision: str, overrides: list[str], rounds: int, games: int) -> dict
             played = games_in(trees[name], overrides, games)
             walls[name] += played["wall_s"]
             firsts[name].append(played["first_wall_s"])
+            first_loads[name].append(played["first_kernel_load_s"])
             outcome[name] = (played["simulated_s"], played["captured"])
     this, base = float(np.median(walls["this"])), float(np.median(walls["baseline"]))
     simulated = outcome["this"][0]
@@ -248,7 +261,48 @@ def versus(revision: str, overrides: list[str], rounds: int, games: int) -> dict
                                                            "baseline": round(outcome["baseline"][0] / base, 1)},
             "same_outcome": outcome["this"] == outcome["baseline"],
             "first_game_wall_s": {name: round(float(np.median(values)), 4) for name, values in firsts.items()},
+            "first_game_kernel_load_s": {name: round(float(np.median(values)), 4)
+                                         for name, values in first_loads.items()},
             "wall_s": {name: [round(w, 4) for w in values] for name, values in walls.items()}}
+
+
+def cli_process(tree: Path, overrides: list[str]) -> dict:
+    """One ``pegsn run --json`` process on ``tree``'s ``src``, writing into a fresh temporary folder: its
+    wall and CPU time from start to exit and the summary's clocks."""
+    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    sets = [part for item in overrides for part in ("--set", item)]
+    with tempfile.TemporaryDirectory() as scratch:
+        before, start = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+        out = subprocess.run([sys.executable, "-m", "pegsn.cli", "run", "--json", "--quiet", "--out",
+                              str(Path(scratch) / "run"), *sets], env=env, check=True, capture_output=True,
+                             text=True).stdout
+        wall, after = time.perf_counter() - start, resource.getrusage(resource.RUSAGE_CHILDREN)
+    summary = json.loads(out.splitlines()[-1])
+    return {"process_s": wall, "process_cpu_s": after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime,
+            "wall_time_s": summary["wall_time_s"], "kernel_load_s": summary.get("kernel_load_s", 0.0),
+            "outcome": [summary["duration_s"], summary["captured"]]}
+
+
+def versus_cli(revision: str, overrides: list[str], rounds: int) -> dict:
+    """Whole ``pegsn run --json`` processes, this tree against ``revision``'s, alternating: medians and ratios."""
+    trees = {"this": ROOT, "baseline": worktree_at(revision)}
+    runs: dict[str, list[dict]] = {"this": [], "baseline": []}
+    loads = []
+    for name in trees:  # one uncounted process each: a cold numba cache is built here, not in a timed one
+        cli_process(trees[name], overrides)
+    for r in range(rounds):
+        for name in (("this", "baseline") if r % 2 == 0 else ("baseline", "this")):
+            loads.append(os.getloadavg()[0])
+            runs[name].append(cli_process(trees[name], overrides))
+            print(json.dumps({"tree": name, **runs[name][-1]}), flush=True)
+    keys = ("process_s", "process_cpu_s", "wall_time_s", "kernel_load_s")
+    median = {name: {key: round(float(np.median([run[key] for run in rows])), 4) for key in keys}
+              for name, rows in runs.items()}
+    return {"versus": revision, "cli": True, "set": overrides, "rounds": rounds,
+            "load_1min": [round(min(loads), 1), round(max(loads), 1)], "median": median,
+            "ratio": {key: round(median["this"][key] / median["baseline"][key], 3) if median["baseline"][key] else None
+                      for key in keys},
+            "same_outcome": len({json.dumps(run["outcome"]) for rows in runs.values() for run in rows}) == 1}
 
 
 def exponent(games: list[dict]) -> float:
@@ -272,12 +326,14 @@ def main() -> None:
                         help="time whole games (the default game, or --set's) against this git revision's")
     parser.add_argument("--rounds", type=int, default=5, help="--versus: processes per tree, alternating")
     parser.add_argument("--games", type=int, default=5, help="--versus: games per process, after a warm-up")
+    parser.add_argument("--cli", action="store_true", help="--versus: time whole `pegsn run --json` processes")
     parser.add_argument("--out", help="also write the JSON here")
     args = parser.parse_args()
     sizes_given = args.sizes is not None
     args.sizes = args.sizes if sizes_given else [5, 10, 20, 50, 100, 200]
     if args.versus:
-        report = (versus_scaled(args.versus, args.set, args.rounds, args.sizes, args.seeds) if sizes_given
+        report = (versus_cli(args.versus, args.set, args.rounds) if args.cli
+                  else versus_scaled(args.versus, args.set, args.rounds, args.sizes, args.seeds) if sizes_given
                   else versus(args.versus, args.set, args.rounds, args.games))
         print(json.dumps(report, indent=1))
         return

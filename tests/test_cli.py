@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from pegsn.cli import main
+from pegsn.sim.result import CLOCKS
 
 FAST = ["--set", "evaders.count=2", "--set", "pursuers.count=2", "--set", "sim.duration_s=30", "--quiet"]
 
@@ -16,7 +17,7 @@ def test_run_writes_summary_config_and_picture(tmp_path, capsys):
     assert main(["run", *FAST, "--seed", "3", "--out", str(out), "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     for key in ("captured", "evaders", "time_to_capture_all", "capture_times", "energy_used",
-                "min_separation", "collisions", "tracking_gospa_mean", "wall_time_s"):
+                "min_separation", "collisions", "tracking_gospa_mean", "wall_time_s", "kernel_load_s"):
         assert key in printed
     assert json.loads((out / "summary.json").read_text()) == printed
     assert "seed = 3" in (out / "config.toml").read_text()
@@ -52,8 +53,7 @@ def test_same_seed_same_json(tmp_path, capsys):
     for name in ("a", "b"):
         main(["run", *FAST, "--seed", "8", "--out", str(tmp_path / name), "--json"])
         summary = json.loads(capsys.readouterr().out)
-        summary.pop("wall_time_s")
-        outputs.append(summary)
+        outputs.append({key: value for key, value in summary.items() if key not in CLOCKS})
     assert outputs[0] == outputs[1]
 
 

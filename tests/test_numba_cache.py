@@ -78,3 +78,22 @@ def test_a_cache_folder_the_user_set_is_kept_and_one_pegsn_set_for_another_packa
     folder = key_numba_cache(tmp_path)
     assert folder == os.environ["NUMBA_CACHE_DIR"] == numba.config.CACHE_DIR
     assert folder.startswith(str(tmp_path.resolve() / "__pycache__" / "numba-"))
+
+
+def _run(tmp_path: Path, code: str) -> str:
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", OWNER)}
+    env["PYTHONPATH"] = os.pathsep.join([str(tmp_path), str(SRC)])
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=240,
+                          check=True).stdout.split()
+
+
+LOAD = ("import kern.outer, pegsn.numba_cache as c; f = kern.outer.f; c.load([f]);"
+        " print(len(f.signatures), f.stats.cache_hits.total(), f())")
+
+
+def test_load_brings_in_the_cached_overloads_before_the_first_call(tmp_path):
+    """``load`` compiles nothing: on an empty cache the kernel stays unloaded until its call compiles
+    it; once a run has cached it, ``load`` finds its one overload in the cache before the call."""
+    _package(tmp_path, keyed=True)
+    assert _run(tmp_path, LOAD) == ["0", "0", "10"]  # nothing cached: the call compiled f
+    assert _run(tmp_path, LOAD) == ["1", "1", "10"]  # cached: loaded before the call

@@ -1,4 +1,5 @@
-"""Where numba keeps pegsn's compiled kernels: a cache folder keyed on the compiled modules' sources.
+"""Where numba keeps pegsn's compiled kernels (a cache folder keyed on the compiled modules' sources),
+and their loading from it before a game (:func:`load`).
 
 Numba keys a kernel's on-disk cache on its own source file alone, so a kernel that compiles in
 functions of another module (the MCMCDA chain in ``tracking/mcmcda/chain.py`` inlines the moves of
@@ -11,20 +12,25 @@ by the user is respected (and the user then owns its freshness).
 from __future__ import annotations
 
 import hashlib
+import inspect
 import os
 import sys
+import time
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 #: set beside NUMBA_CACHE_DIR when pegsn chose it, naming the package it was chosen for
 OWNER = "PEGSN_NUMBA_CACHE_FOR"
 
 
 def sources_key(root: Path) -> str:
-    """A hash of every ``.py`` file under ``root`` that mentions numba (path and bytes), in path order."""
+    """A hash of every ``.py`` file under ``root`` that mentions numba (path and bytes), in path order;
+    this module, which compiles nothing, is left out, so that editing it keeps the cache."""
     digest = hashlib.blake2b(digest_size=8)
     for path in sorted(root.rglob("*.py")):
         text = path.read_bytes()
-        if b"numba" in text:
+        if b"numba" in text and path.resolve() != Path(__file__).resolve():
             digest.update(path.relative_to(root).as_posix().encode() + b"\0" + text + b"\0")
     return digest.hexdigest()
 
@@ -41,3 +47,39 @@ def key_numba_cache(root: Path) -> str | None:
     if "numba" in sys.modules:
         sys.modules["numba"].config.CACHE_DIR = folder
     return folder
+
+
+_loaded: set = set()  # the kernels whose cached overloads this process has loaded
+
+
+def kernels_of(part: Any) -> tuple:
+    """The compiled kernels (numba dispatchers) that a layer's part calls from Python: the ``KERNELS``
+    of the module that defines its class, or its function (a ``functools.partial``'s); none where
+    that module lists none."""
+    target = getattr(part, "func", part)
+    module = target.__module__ if inspect.isfunction(target) else type(target).__module__
+    return getattr(sys.modules.get(module), "KERNELS", ())
+
+
+def load(kernels: Iterable[Any]) -> float:
+    """Load every overload that numba's on-disk cache holds for ``kernels`` (numba dispatchers) into
+    this process, so that their first calls find them compiled; return the seconds it took.
+
+    The overloads are those the cache's index lists for this build (numba's version, the target and
+    the function's bytecode): the signatures that earlier runs compiled. Numba would load each one at
+    its first call instead, inside whatever times that call (0.3-0.9 s for the default game's 19
+    kernels, about half of it numba's type system, once a process). A kernel already loaded by this
+    process is skipped; one the cache does not hold yet is compiled at its first call, as before."""
+    start = time.perf_counter()
+    for kernel in kernels:
+        if kernel in _loaded:
+            continue
+        _loaded.add(kernel)
+        cache = getattr(kernel, "_cache", None)  # numba's index of its cached overloads has no public reader
+        if not hasattr(cache, "_cache_file"):  # no cache=True, or NUMBA_DISABLE_JIT: nothing to load
+            continue
+        codegen = kernel.targetctx.codegen()
+        for key in cache._cache_file._load_index():
+            if key == cache._index_key(key[0], codegen):
+                kernel.compile(key[0])
+    return time.perf_counter() - start

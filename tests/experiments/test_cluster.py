@@ -17,6 +17,7 @@ import pytest
 from distributed import Client
 
 from pegsn.experiments.sweep import default_game, load_sweep
+from pegsn.sim.result import CLOCKS
 
 SPEC = ("seeds = 2\n[set]\nsim.duration_s = 10\nevaders.count = 1\npursuers.count = 1\n"
         "pursuers.model = 'double-integrator'\n[grid]\nassignment.method = ['greedy', 'bottleneck']\n")
@@ -70,7 +71,7 @@ def test_pegsn_sweep_on_a_scheduler_and_two_worker_processes_gives_the_rows_of_t
             row = played[(game.point, game.seed)]
             assert row["error"] is None
             for key, value in default_game(game.config).items():
-                if key != "wall_time_s":
+                if key not in CLOCKS:
                     assert row[key] == value, (game.point, game.seed, key)
     finally:
         for process in reversed(started):

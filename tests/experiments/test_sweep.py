@@ -17,6 +17,7 @@ from pegsn.errors import PegsnError
 import pegsn
 from pegsn.experiments.sweep import (STALL_GRACE_S, SweepSpec, build_sweep, check_versions, dask_client, default_game,
                                     flatten, load_sweep, run_sweep)
+from pegsn.sim.result import CLOCKS
 
 SHORT = {"sim.duration_s": 30, "evaders.count": 2, "pursuers.count": 2, "pursuers.model": "double-integrator"}
 
@@ -27,7 +28,7 @@ def spec(seeds: int = 3, **extra) -> SweepSpec:
 
 
 def without_timing(rows):
-    return [{key: value for key, value in row.items() if key != "wall_time_s"} for row in rows]
+    return [{key: value for key, value in row.items() if key not in CLOCKS} for row in rows]
 
 
 def read_rows(path):
@@ -46,7 +47,7 @@ def assert_rows_match_direct(rows, sweep):
         summary = expected[(row["point"], row["seed"])]
         assert row["error"] is None
         for key, value in summary.items():
-            if key != "wall_time_s":
+            if key not in CLOCKS:
                 assert row[key] == value, (row["point"], row["seed"], key)
 
 

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pegsn.sim.result import CLOCKS
+
 FIXTURE = Path(__file__).parent / "data" / "game_fixture.json"
 
 #: name -> (overrides, seeds): the default game on 20 seeds and three other sets of parts.
@@ -32,9 +34,10 @@ def digest(array: np.ndarray) -> str:
 
 
 def fingerprint(result) -> dict:
-    """Everything of a ``GameResult`` but its wall time, in JSON (arrays as digests)."""
+    """Everything of a ``GameResult`` but its clocks, in JSON (arrays as digests)."""
     summary = result.summary()
-    summary.pop("wall_time_s")
+    for clock in CLOCKS:
+        summary.pop(clock)
     values = {field.name: getattr(result.history, field.name) for field in dataclasses.fields(result.history)}
     history = {name: None if value is None else digest(np.asarray(value)) for name, value in values.items()}
     return {"summary": summary, "captures": [list(c) for c in result.captures],

@@ -1,6 +1,8 @@
 """The whole loop on small scenarios: capture, determinism, clocks."""
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -10,6 +12,7 @@ from pegsn import config
 from pegsn.assignment import greedy
 from pegsn.sim import Game, run
 from pegsn.sim.game import STREAMS, SafetyCounter, captures_at, component_rngs
+from pegsn.sim.result import CLOCKS
 
 SMALL = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
 
@@ -30,7 +33,8 @@ def test_same_seed_same_result_and_other_seed_differs():
     b = run(config.load(overrides=SMALL, seed=4)).summary()
     c = run(config.load(overrides=SMALL, seed=5)).summary()
     for summary in (a, b, c):
-        summary.pop("wall_time_s")
+        for clock in CLOCKS:
+            summary.pop(clock)
     assert a == b and a != c
 
 
@@ -269,9 +273,7 @@ def test_results_are_bit_identical_to_the_recorded_games(name, seed):
 
 
 def _without_wall_time(result):
-    summary = result.summary()
-    summary.pop("wall_time_s")
-    return summary
+    return {key: value for key, value in result.summary().items() if key not in CLOCKS}
 
 
 def test_a_game_stepped_scan_by_scan_is_the_game_run_plays_and_reset_replays_it():
@@ -326,3 +328,37 @@ def test_a_layer_given_as_an_instance_replaces_the_configured_one():
     game = Game(config.load(overrides=small + ["pursuers.model=double-integrator"], seed=2))
     game.step(np.array([[0.5, 0.0], [np.nan, np.nan]]))
     assert game.pursuers.state[0, 2:].tolist() == pytest.approx([0.05, 0.0])
+
+
+KERNEL_CHECK = """
+import gc, json
+from numba.core.dispatcher import Dispatcher
+from pegsn import config
+from pegsn.sim import Game
+
+def overloads():
+    return {f"{d.py_func.__module__}.{d.py_func.__qualname__}": len(d.signatures) for d in gc.get_objects()
+            if isinstance(d, Dispatcher) and d.py_func.__module__.startswith("pegsn")}
+
+game = Game(config.load())
+built = overloads()
+while not game.done:
+    game.step()
+played = overloads()
+print(json.dumps({"loaded": sorted(k for k, n in built.items() if n),
+                  "in_game": sorted(k for k, n in played.items() if n > built.get(k, 0)),
+                  "kernel_load_s": game.result().kernel_load_s}))
+"""
+
+
+def test_the_default_game_loads_every_kernel_it_calls_before_its_clock_starts():
+    """The layers' ``KERNELS`` cover the default game: in a fresh process, every compiled kernel the
+    game calls is loaded from numba's cache while the game is built (``kernel_load_s``, outside
+    ``wall_time_s``), and none is loaded or compiled while it plays. The game played here first
+    fills the cache where it is cold."""
+    run(config.load())
+    out = subprocess.run([sys.executable, "-c", KERNEL_CHECK], capture_output=True, text=True, timeout=300,
+                         check=True)
+    report = json.loads(out.stdout)
+    assert report["in_game"] == []
+    assert len(report["loaded"]) == 19 and report["kernel_load_s"] > 0

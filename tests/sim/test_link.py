@@ -7,6 +7,7 @@ from pegsn import config
 from pegsn.planning.base import References, sample_trajectory
 from pegsn.sim import run
 from pegsn.sim.link import CommandLink
+from pegsn.sim.result import CLOCKS
 
 
 def _refs(value: float, t: float, n: int = 3) -> References:
@@ -56,7 +57,8 @@ LINK_GAME = ["evaders.count=2", "pursuers.count=2", "sim.duration_s=120"]
 def _game(*extra: str, seed: int = 1) -> dict:
     result = run(config.load(overrides=LINK_GAME + list(extra), seed=seed))
     summary = result.summary()
-    summary.pop("wall_time_s")
+    for clock in CLOCKS:
+        summary.pop(clock)
     return {"result": result, "summary": summary}
 
 

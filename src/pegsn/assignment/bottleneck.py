@@ -178,6 +178,10 @@ def _threshold_match(c):  # pragma: no cover - compiled; exercised through solve
     return col_of_row, t, True
 
 
+#: the compiled kernel the assigners call, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (_threshold_match,)
+
+
 def solve_bottleneck(c: np.ndarray) -> tuple[np.ndarray, float] | None:
     """The raw solver on a validated (P, E) matrix (``-inf`` allowed: an edge that never counts).
 

@@ -245,3 +245,7 @@ def make_pursuers(config: Config, state: np.ndarray, rng: np.random.Generator) -
                           torque_max=spec.torque_max, energy_budget=spec.mass**2 * spec.energy_budget,
                           thrust_levels=spec.thrust_levels, disturbance_max=spec.disturbance_max,
                           rng=rng, orbit_n=n_orbit, max_speed=spec.max_speed)
+
+
+#: the compiled kernels the swarm calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (_thrust_response, _held_inputs)

@@ -37,7 +37,7 @@ from pegsn.experiments.sweep import HEAD, SPEC_METADATA_KEY
 
 LEVEL = 0.95
 BOOTSTRAP = 4000
-BOOKKEEPING = ("evaders", "duration_s", "wall_time_s")
+BOOKKEEPING = ("evaders", "duration_s", "wall_time_s", "kernel_load_s")
 
 
 @dataclass(frozen=True)

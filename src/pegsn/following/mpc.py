@@ -47,6 +47,8 @@ import numpy as np
 from pegsn.control import capture_error, make_controller, time_to_capture
 from pegsn.control.discrete import discrete_min_time
 from pegsn.geometry import SLACK, pairs_within
+from pegsn.planning import base as planning_base
+from pegsn.planning import lattice
 from pegsn.planning.base import References, sample_trajectory
 from pegsn.planning.lattice import closest, discrete_rollout
 from pegsn.planning.sequential import rollout
@@ -361,6 +363,10 @@ def _shift(u, n, f):
             for d in range(2):
                 out[p, a, d] = (1.0 - f) * u[p, now, d] + f * u[p, after, d]
     return out
+
+
+#: the compiled kernels the follower calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (_solve_batch, _within, _threats, _shift, lattice._discrete_rollout, planning_base._sample)
 
 
 class MPCFollower:

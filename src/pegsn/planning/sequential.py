@@ -40,7 +40,7 @@ import numpy as np
 
 from pegsn.control import time_to_capture
 from pegsn.dynamics.double_integrator import step
-from pegsn.planning import lattice
+from pegsn.planning import base, index, lattice
 from pegsn.planning.base import References, sample_trajectory
 from pegsn.planning.index import FrozenIndex
 from pegsn.planning.lattice import discrete_rollout
@@ -278,6 +278,11 @@ def shifted_plans(paths: np.ndarray, t_paths: float, t: float, start: np.ndarray
     shifted = sample_trajectory(paths, t_paths + h * np.arange(length), t + h * np.arange(length))
     shifted[:, :, :2] += (start[:, :2] - shifted[:, 0, :2])[:, None, :]
     return shifted
+
+
+#: the compiled kernels the planner calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (lattice._astar, lattice._conflict, lattice._discrete_rollout, index._cells, index._insert, index._refile,
+           base._sample)
 
 
 class SequentialPlanner:

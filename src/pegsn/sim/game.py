@@ -31,6 +31,7 @@ from pegsn.geometry import cross_pairs, distance, separations
 from pegsn.network import SensorNetwork
 from pegsn.network.base import Reports
 from pegsn.network.onboard import Coverage, OnboardSensors
+from pegsn.numba_cache import kernels_of, load
 from pegsn.planning import make_planner
 from pegsn.planning.base import References
 from pegsn.registry import entry, load_plugins
@@ -233,6 +234,11 @@ class Game:
     :meth:`reset`, so a game restarts from the same parts. ``observers`` are told of every scan and
     control step (:class:`Observer`); the game's own :class:`Recorder` is always the first.
 
+    Like a live base station, :meth:`reset` loads the compiled kernels its parts call (their modules'
+    ``KERNELS``) from numba's cache as it builds them, before the first scan: ``kernel_load_s``, which
+    the game's clock ``wall_time_s`` (reset to result) leaves out; numba would otherwise load each at
+    its first call, inside the game.
+
     >>> game = Game(config); game.reset(seed=3)
     >>> while not game.done: game.step_scan()
     >>> game.result().summary()
@@ -279,6 +285,9 @@ class Game:
             searcher=Searcher.from_config(config, self.network) if config.search.method != "none" else None,
         )
         self.follower = self._part("following", make_follower)
+        parts = (self.station.tracker, assigner, self.station.planner, self.follower, self.pursuers)
+        self.kernel_load_s = load(kernel for part in parts for kernel in kernels_of(part))
+        self._started += self.kernel_load_s  # the game's clock leaves the loading out: it is reported apart
         self.link = CommandLink(held=References.hold(self.pursuers.state, 0.0), p_loss=config.link.p_loss,
                                 delay_s=config.link.delay_s, rng=self.rngs["link"])
         self.uplink = ReportChannel()
@@ -399,6 +408,7 @@ class Game:
             collisions=self.recorder.collisions,
             duration_s=round(t, 9),
             wall_time_s=time.perf_counter() - self._started,
+            kernel_load_s=self.kernel_load_s,
             dropped_reports=diagnostics.get("dropped_reports", 0),
             reassignments=diagnostics.get("reassignments", 0),
             nodes=self.network.nodes if self.network is not None else np.zeros((0, 2)),

@@ -77,6 +77,10 @@ class History:
         return np.array([np.interp(t, self.t, path[:, axis]) for axis in range(2)])
 
 
+#: the summary's timings, which differ from run to run (everything else is fixed by the configuration)
+CLOCKS = ("wall_time_s", "kernel_load_s")
+
+
 @dataclass(frozen=True, kw_only=True)
 class GameResult:
     """One game's outcome. ``summary()`` is the JSON of ``pegsn run --json``."""
@@ -88,7 +92,8 @@ class GameResult:
     min_separation: float
     collisions: int
     duration_s: float
-    wall_time_s: float
+    wall_time_s: float  # the game's own clock, from reset to result, less kernel_load_s
+    kernel_load_s: float  # compiled kernels loaded from numba's cache while the layers were built
     dropped_reports: int
     nodes: np.ndarray  # (n, 2)
     supernodes: np.ndarray  # (k,) node indices
@@ -129,5 +134,6 @@ class GameResult:
             "reassignments": self.reassignments,
             "duration_s": self.duration_s,
             "wall_time_s": self.wall_time_s,
+            "kernel_load_s": self.kernel_load_s,
             **{f"{layer}_method": name for layer, name in self.methods.items()},
         }
