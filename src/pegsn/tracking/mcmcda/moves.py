@@ -484,12 +484,13 @@ def reverse_update(m, w, tr, ntr, owner, old_rows, new_rows, buf):
 
 
 @njit(cache=True)
-def _ends(row, c):
-    """(last report at or before scan ``c``, first report after it, reports up to c, reports
-    after it, the row's first report); -1 where there is none."""
+def _ends(rows, k, c):
+    """Of row ``k`` of ``rows``: (last report at or before scan ``c``, first report after it,
+    reports up to c, reports after it, the row's first report); -1 where there is none. (The
+    rows and an index, not a row: a row view costs the partner scan, which takes every track.)"""
     last, first_after, head, tail, lead = -1, -1, 0, 0, -1
-    for t in range(len(row)):
-        j = row[t]
+    for t in range(rows.shape[1]):
+        j = rows[k, t]
         if j >= 0:
             if lead < 0:
                 lead = j
@@ -504,7 +505,7 @@ def _ends(row, c):
 
 
 @njit(cache=True)
-def _joined_ok(m, w, last, first_after, head, tail, lead_head, lead_tail):
+def _joined_ok(pos, scans, n_obs, v_bar, d_bar, last, first_after, head, tail, lead_head, lead_tail):
     """Whether a head (``head`` reports ending at ``last``, led by ``lead_head``) followed by a
     tail (``tail`` reports from ``first_after``, led by ``lead_tail``) is a valid track: the
     parts are pieces of valid tracks, so only the junction, the anchor and the length count."""
@@ -512,48 +513,62 @@ def _joined_ok(m, w, last, first_after, head, tail, lead_head, lead_tail):
     if n == 0:
         return False
     if head > 0 and tail > 0:
-        if first_after >= w.prior.n_obs or not reachable_ij(w.pos, w.scans, last, first_after, m.v_bar, m.d_bar):
+        if first_after >= n_obs or not reachable_ij(pos, scans, last, first_after, v_bar, d_bar):
             return False
     lead = lead_head if head > 0 else lead_tail
-    return n >= (1 if lead >= w.prior.n_obs else 2)
+    return n >= (1 if lead >= n_obs else 2)
 
 
 @njit(cache=True)
-def _switchable(m, w, ra, rb, c):
-    """Whether exchanging the parts of rows ``ra`` and ``rb`` after scan ``c`` gives two valid
-    tracks other than the pair itself (what :func:`_swap` and :func:`_same_pair` decide,
-    without building the rows)."""
-    la, fa, ha, ta, lead_a = _ends(ra, c)
-    lb, fb, hb, tb, lead_b = _ends(rb, c)
+def _switchable_ends(pos, scans, n_obs, v_bar, d_bar, ends_a, ends_b):
+    """:func:`_switchable` from the rows' :func:`_ends` at the cut. Its arguments are the window's
+    arrays and numbers, not the window and the model: the partner scan calls it for every track,
+    and a call taking those tuples costs a reference count per array they hold (20 times the
+    test itself, measured on TAC's online example)."""
+    la, fa, ha, ta, lead_a = ends_a
+    lb, fb, hb, tb, lead_b = ends_b
     if (ta == 0 and tb == 0) or (ha == 0 and hb == 0):
         return False
-    return (_joined_ok(m, w, la, fb, ha, tb, lead_a, fb) and _joined_ok(m, w, lb, fa, hb, ta, lead_b, fa))
+    return (_joined_ok(pos, scans, n_obs, v_bar, d_bar, la, fb, ha, tb, lead_a, fb)
+            and _joined_ok(pos, scans, n_obs, v_bar, d_bar, lb, fa, hb, ta, lead_b, fa))
 
 
 @njit(cache=True)
-def _partners(m, w, tr, ntr, a, c, pick):
-    """(n, b): the number n of tracks whose tails track ``a`` can exchange after scan ``c``
-    (:func:`_switchable`) and the ``pick``-th of them, in slot order (-1 if none)."""
-    n, chosen = 0, -1
+def _switchable(m, w, rows, a, b, c):
+    """Whether exchanging the parts of rows ``a`` and ``b`` of ``rows`` after scan ``c`` gives two valid
+    tracks other than the pair itself (what :func:`_swap` and :func:`_same_pair` decide,
+    without building the rows)."""
+    return _switchable_ends(w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar, _ends(rows, a, c), _ends(rows, b, c))
+
+
+@njit(cache=True)
+def _partners(m, w, tr, ntr, a, c, out):
+    """The tracks whose tails track ``a`` can exchange after scan ``c`` (:func:`_switchable`),
+    in slot order, written to ``out`` (at least ``ntr`` long); returns how many."""
+    pos, scans, n_obs, v_bar, d_bar = w.pos, w.scans, w.prior.n_obs, m.v_bar, m.d_bar
+    ends_a = _ends(tr, a, c)
+    n = 0
     for b in range(ntr):
-        if b != a and _switchable(m, w, tr[a], tr[b], c):
-            if n == pick:
-                chosen = b
+        if b != a and _switchable_ends(pos, scans, n_obs, v_bar, d_bar, ends_a, _ends(tr, b, c)):
+            out[n] = b
             n += 1
-    return n, chosen
+    return n
 
 
 @njit(cache=True)
-def _switch_logq(m, w, tr, ntr, a, b, xa, xb):
+def _switch_logq(m, w, tr, ntr, a, b, xa, xb, cut=-1, n_cut=0):
     """log q of the switch that turns tracks ``a`` and ``b`` (slots) into the pair {xa, xb}:
     every cut c that does it, reached from either track first, (1 / ntr) (1 / (T - 1))
-    (1 / n_a(c) + 1 / n_b(c)) with n the partners (:func:`_partners`)."""
+    (1 / n_a(c) + 1 / n_b(c)) with n the partners (:func:`_partners`); ``n_cut`` is n_a at scan
+    ``cut``, where the proposal has counted it already (-1: nowhere)."""
     oa = np.empty(w.T, dtype=np.int64)
     ob = np.empty(w.T, dtype=np.int64)
+    found = np.empty(ntr, dtype=np.int64)
     total = 0.0
     for c in range(w.T - 1):
         if _swap(m, w, tr[a], tr[b], c, oa, ob) and _same_pair(oa, ob, xa, xb):
-            total += 1.0 / _partners(m, w, tr, ntr, a, c, -1)[0] + 1.0 / _partners(m, w, tr, ntr, b, c, -1)[0]
+            n_a = n_cut if c == cut else _partners(m, w, tr, ntr, a, c, found)
+            total += 1.0 / n_a + 1.0 / _partners(m, w, tr, ntr, b, c, found)
     return math.log(total) - math.log(ntr) - math.log(w.T - 1)
 
 
@@ -565,21 +580,22 @@ def propose_switch(m, w, tr, ntr, owner, rem, new_rows, buf):
     window: no switch was accepted in 12,554 proposals on TAC's online example.)"""
     a = np.random.randint(0, ntr)
     c = np.random.randint(0, w.T - 1)
-    n, _ = _partners(m, w, tr, ntr, a, c, -1)
+    found = np.empty(ntr, dtype=np.int64)
+    n = _partners(m, w, tr, ntr, a, c, found)
     if n == 0:
         return 0.0, 0, 0
-    _, b = _partners(m, w, tr, ntr, a, c, np.random.randint(0, n))
+    b = found[np.random.randint(0, n)]
     _swap(m, w, tr[a], tr[b], c, buf[0], buf[1])
     rem[0], rem[1] = a, b
     new_rows[0] = buf[0]
     new_rows[1] = buf[1]
-    return _switch_logq(m, w, tr, ntr, a, b, buf[0], buf[1]), 2, 2
+    return _switch_logq(m, w, tr, ntr, a, b, buf[0], buf[1], c, n), 2, 2
 
 
 @njit(cache=True)
 def reverse_switch(m, w, tr, ntr, owner, old_rows, new_rows, buf):
     """The switch of the new pair back to the old one, over every cut and order that does it."""
-    a, b = owner[_ends(new_rows[0], -1)[4]], owner[_ends(new_rows[1], -1)[4]]  # their slots, by a report
+    a, b = owner[_ends(new_rows, 0, -1)[4]], owner[_ends(new_rows, 1, -1)[4]]  # their slots, by a report
     return _switch_logq(m, w, tr, ntr, a, b, old_rows[0], old_rows[1])
 
 
