@@ -12,7 +12,7 @@ from pegsn import config as configuration
 from pegsn.control import bang_bang
 from pegsn.following import MPCFollower, make_follower
 from pegsn.control.discrete import discrete_min_time
-from pegsn.following.mpc import MPCWeights, clear_ahead, neighbours, seen, shift_inputs, solve_batch, threats
+from pegsn.following.mpc import MPCWeights, clear_ahead, csr, neighbours, seen, shift_inputs, solve_batch, threats
 from pegsn.planning import References
 from pegsn.planning.base import sample_trajectory
 from pegsn.planning.sequential import discrete_rollout, rollout
@@ -189,17 +189,28 @@ def test_neighbours_match_a_brute_force():
 
 def test_threats_match_a_brute_force():
     """A pair that both fly plans is kept exactly when closer than the clearance; every other pair seen
-    is kept (checked pair by pair, in plain Python)."""
+    is kept, in the row's order (checked pair by pair, in plain Python)."""
     rng = np.random.default_rng(11)
     position, planned = rng.uniform(0, 30, (25, 2)), rng.random(25) < 0.6
     ptr, idx = neighbours(position, 12.0)
     kept_ptr, kept_idx = threats(position, planned, ptr, idx, 4.0)
     for i in range(25):
         seen_by_i = idx[ptr[i] : ptr[i + 1]]
-        expected = {j for j in seen_by_i
-                    if not (planned[i] and planned[j]) or np.hypot(*(position[i] - position[j])) < 4.0}
-        assert set(kept_idx[kept_ptr[i] : kept_ptr[i + 1]]) == expected
+        expected = [j for j in seen_by_i
+                    if not (planned[i] and planned[j]) or np.hypot(*(position[i] - position[j])) < 4.0]
+        assert kept_idx[kept_ptr[i] : kept_ptr[i + 1]].tolist() == expected
     assert 0 < len(kept_idx) < len(idx)
+
+
+def test_csr_groups_the_pairs_by_row_in_their_given_order():
+    """The compiled counting sort against numpy's stable argsort (the form it replaced), on random pairs
+    with an empty last row and repeated columns."""
+    rng = np.random.default_rng(3)
+    rows, cols = rng.integers(0, 9, 200), rng.integers(0, 50, 200)
+    ptr, idx = csr(rows, cols, 10)
+    np.testing.assert_array_equal(ptr, np.r_[0, np.cumsum(np.bincount(rows, minlength=10))])
+    np.testing.assert_array_equal(idx, cols[np.argsort(rows, kind="stable")])
+    assert ptr.dtype == idx.dtype == np.int64 and ptr[-2] == ptr[-1] == 200
 
 
 def test_a_plan_that_keeps_the_clearance_is_not_pushed_off_and_one_that_breaks_it_is():

@@ -235,10 +235,30 @@ def solve_batch(p0, v0, ref, starts, nbr_ptr, nbr_idx, h, q, r, pt, gain, u_max,
 def csr(rows: np.ndarray, cols: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """The pairs ``(rows[k], cols[k])`` as CSR over ``n`` rows: ptr (n + 1,) and the cols grouped by
     row, in their given order within a row (the form the compiled solver reads)."""
-    order = np.argsort(rows, kind="stable")
+    return _csr(np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64), int(n), False)
+
+
+@numba.njit(cache=True)
+def _csr(rows, cols, n, both):
+    """:func:`csr` compiled, a counting sort (stable): the one CSR builder from pairs, of the obstacle
+    lists (:func:`seen`) and of the neighbour sweep (:func:`_within`, whose pairs are its lists and go
+    into both rows: ``both``, each ``(rows[k], cols[k])`` followed by ``(cols[k], rows[k])``)."""
     ptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(rows, minlength=n), out=ptr[1:])
-    return ptr, np.asarray(cols)[order].astype(np.int64)
+    for k in range(len(rows)):
+        ptr[rows[k] + 1] += 1
+        if both:
+            ptr[cols[k] + 1] += 1
+    for i in range(n):
+        ptr[i + 1] += ptr[i]
+    idx = np.empty(ptr[n], dtype=np.int64)
+    fill = ptr[:n].copy()
+    for k in range(len(rows)):
+        idx[fill[rows[k]]] = cols[k]
+        fill[rows[k]] += 1
+        if both:
+            idx[fill[cols[k]]] = rows[k]
+            fill[cols[k]] += 1
+    return ptr, idx
 
 
 def neighbours(position: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -252,7 +272,8 @@ def neighbours(position: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndar
 @numba.njit(cache=True)
 def _within(position, radius, reach):
     """:func:`neighbours`: points sorted by x; each is paired with the later ones up to ``reach`` (``radius``
-    widened, so that no pair the exact distance admits is lost to rounding) further along x."""
+    widened, so that no pair the exact distance admits is lost to rounding) further along x; each pair
+    found goes into both of its rows (:func:`_csr`), and each row is sorted."""
     n = len(position)
     order = np.argsort(position[:, 0])
     first, second = [], []
@@ -266,19 +287,7 @@ def _within(position, radius, reach):
             if np.sqrt(dx * dx + dy * dy) <= radius:
                 first.append(i)
                 second.append(j)
-    ptr = np.zeros(n + 1, dtype=np.int64)
-    for k in range(len(first)):
-        ptr[first[k] + 1] += 1
-        ptr[second[k] + 1] += 1
-    for i in range(n):
-        ptr[i + 1] += ptr[i]
-    idx = np.empty(ptr[n], dtype=np.int64)
-    fill = ptr[:n].copy()
-    for k in range(len(first)):
-        idx[fill[first[k]]] = second[k]
-        fill[first[k]] += 1
-        idx[fill[second[k]]] = first[k]
-        fill[second[k]] += 1
+    ptr, idx = _csr(first, second, n, True)
     for i in range(n):
         idx[ptr[i]:ptr[i + 1]].sort()
     return ptr, idx
@@ -299,6 +308,8 @@ def threats(position: np.ndarray, planned: np.ndarray, ptr: np.ndarray, idx: np.
 
 @numba.njit(cache=True)
 def _threats(position, planned, ptr, idx, clearance2):
+    """:func:`threats`: a subset of a CSR kept in one pass, which builds nothing from pairs (through
+    :func:`_csr` it measured 1.3-2.4x the time, at 5 to 500 pursuers: ``bench_neighbours.py``)."""
     n = len(ptr) - 1
     kept_ptr = np.zeros(n + 1, dtype=np.int64)
     kept = np.empty(len(idx), dtype=np.int64)
