@@ -189,23 +189,27 @@ def test_a_warm_search_flies_its_seed_from_the_real_start_and_never_beats_the_op
         assert found and flyable(plan, start) and path_cost(plan, target) >= optimum - 1e-9
 
 
-def test_a_warm_search_expands_no_more_than_a_cold_one_and_keeps_the_weight_bound():
-    """Replans one second on (55 of 60 random scenes have a plan to replan from), through 16
-    straight paths whose velocities have changed since the plan: seeded with the plan read on in time,
-    each search finds a plan where the cold one does, expands at most what the cold one expands (fewer
-    in 16), keeps the clearance, and costs at most ``weight`` times the cold one. Fails if the seed is
-    ignored (never fewer) and if its states are made open nodes that steer the search (35 against 27
-    expanded in one scene); both mutants also fail the test above."""
+@pytest.mark.parametrize("detour", [False, True])
+def test_a_warm_search_expands_no_more_and_costs_no_more_than_a_cold_one(detour):
+    """Replans one second on through 16 straight paths whose velocities have changed since the plan,
+    seeded with the plan read on in time (55 of 60 random scenes have one), or with a detour planned
+    at twice the clearance (30 scenes): each warm search finds a plan where the cold one does, expands
+    at most what the cold one expands, keeps the clearance and costs at most what the cold plan costs
+    (less in one detour scene). With the incumbent pushed at its exact cost instead of ``weight``
+    times it, 7 of the 30 detours cost more than the cold plan (the incumbent popped as soon as
+    nothing open looked cheaper by the inflated ``f``, as in a quarter of the 5 v 5 game's replans);
+    with the seed ignored none costs less."""
     rng = np.random.default_rng(1)
     h, u_max, clearance, weight, length = 0.5, 0.5, 1.5, 1.5, 69
     settings = dict(clearance=clearance, u_max=u_max, h=h, length=length, budget=2000, weight=weight, cell=2.0)
     t = h * np.arange(length)
     goal = np.array([[20.0, 0.0, 0.0, 0.0]])
-    fewer = planned = 0
+    cheaper = planned = 0
     for _ in range(60):
         p0, v = rng.uniform(-15, 15, (16, 2)), rng.uniform(-2, 2, (16, 2))
         start = np.array([[-20.0, rng.uniform(-3, 3), 3.0, 0.0]])
-        plan, found, _ = search(start, goal, p0[:, None] + t[None, :, None] * v[:, None], None, **settings)
+        plan, found, _ = search(start, goal, p0[:, None] + t[None, :, None] * v[:, None], None,
+                                **{**settings, "clearance": (1 + detour) * clearance})
         if not found:  # no plan to replan from
             continue
         planned += 1
@@ -215,12 +219,12 @@ def test_a_warm_search_expands_no_more_than_a_cold_one_and_keeps_the_weight_boun
         cold, found_cold, spent_cold = search(plan[:, 2], goal, frozen, None, **settings)
         warm, found_warm, spent_warm = search(plan[:, 2], goal, frozen, None, **settings, seed=seed)
         assert found_warm >= found_cold and spent_warm <= spent_cold
-        fewer += spent_warm < spent_cold
         if found_warm:
             assert segment_distances(warm[:, :, :2], frozen).min() >= clearance - 1e-9
         if found_cold:
-            assert path_cost(warm, goal) <= weight * path_cost(cold, goal)
-    assert planned >= 50 and fewer > 0
+            assert path_cost(warm, goal) <= path_cost(cold, goal)
+            cheaper += path_cost(warm, goal) < path_cost(cold, goal)
+    assert planned >= (30 if detour else 50) and (cheaper > 0 or not detour)
 
 
 def test_more_than_max_joint_pursuers_are_refused():

@@ -21,12 +21,15 @@ shortest-path search on it in time, weighted A*:
 * a replan is warm-started from its previous plan (read on in time, off the lattice by the tracking
   error): the plan's held inputs ``clip((v_{s+1} - v_s) / h, +-U)``, replayed from the start (whose
   velocity is not the plan's), while they keep the clearance, up to the first state whose feedback
-  keeps it to the end (where the old detour may rejoin the feedback), are an incumbent goal at its
-  exact cost, a plan the pursuer can fly, pushed before the search starts. It bounds the search
-  without steering it (its states are not in the closed set): the search pops what a cold one pops
-  until nothing open has a lower ``f`` than the incumbent's cost, so it expands no more nodes, and its
-  plan keeps the bound of ``weight`` times the optimum (the incumbent's cost is at most the least
-  ``f`` open).
+  keeps it to the end (where the old detour may rejoin the feedback), are an incumbent goal, a plan
+  the pursuer can fly, pushed before the search starts at ``weight`` times its exact cost. It neither
+  steers the search (its states are not in the closed set) nor ends it sooner than a cold search
+  would end: the search pops what a cold one pops, stops at the first goal popped or at the
+  incumbent, whichever comes first, and flies the cheapest goal it holds, so it expands no more nodes
+  than a cold search and its plan costs no more than the cold one's. (Pushed at its exact cost, the
+  incumbent was popped once nothing open looked cheaper by the inflated ``f``: in a quarter of the 5 v
+  5 game's replans it was flown where the cold search finds a cheaper plan.) It is flown too when
+  the budget runs out.
 
 The search is joint over ``N <= 4`` pursuers (separations within the group too, the cost the time to
 capture all ``max_i``): ``N = 1`` for the sequential planner, the group for the simultaneous one. A
@@ -301,7 +304,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     states[0], k[0], parent[0], f[0] = start, 0, -1, weight * _heuristic(start, target, 0, u_max, h)
     count, size = 1, _push(heap, 0, 0, f, k)
     seen[_key(start, start, 0, u_max, h, cell)] = 0
-    deepest, expanded, best = 0, 0, -1
+    deepest, expanded, best, incumbent, bound = 0, 0, -1, -1, np.inf
     child = np.empty((n, 4))
     for step in range(1, min(seed.shape[1], length, len(f) - 1)):  # the seed's inputs from start, while clear
         for i in range(n):
@@ -315,14 +318,16 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
     for node in range(1, count):  # its first node whose feedback keeps the clearance: the incumbent
         _, clear, cost = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, False, index, end)
         if clear:
-            states[count], k[count], parent[count], f[count], goal[count] = states[node], k[node], node, cost, True
-            best, size = count, _push(heap, size, count, f, k)
+            states[count], k[count], parent[count], f[count], goal[count] = states[node], k[node], node, weight * cost, True
+            best = incumbent = count
+            bound, size = cost, _push(heap, size, count, f, k)
             count += 1
             break
     while size > 0 and expanded < budget:
         node, size = _pop(heap, size, f, k)
-        if goal[node]:
-            best = node
+        if goal[node]:  # the cheapest goal: this one (ties as the heap breaks them) unless the incumbent
+            if node != incumbent and f[node] <= bound:
+                best = node
             break
         if k[node] > k[deepest] or (k[node] == k[deepest] and f[node] < f[deepest]):
             deepest = node
@@ -337,8 +342,8 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
             heap = np.concatenate((heap, np.empty(more, dtype=np.int64)))
         if clear:  # a goal at its exact cost, popped when nothing cheaper is left
             states[count], k[count], parent[count], f[count], goal[count] = states[node], k[node], node, cost, True
-            if best < 0 or cost < f[best]:
-                best = count
+            if cost < bound:
+                best, bound = count, cost
             size = _push(heap, size, count, f, k)
             count += 1
             continue
@@ -365,7 +370,7 @@ def _astar(start, target, frozen, until, clearance, u_max, h, length, budget, we
             f[count] = (k[node] + 1) * h + weight * _heuristic(child, target, k[node] + 1, u_max, h)
             size = _push(heap, size, count, f, k)
             count += 1
-    found = best >= 0  # the goal popped, else the cheapest pushed before the budget ran out
+    found = best >= 0  # the cheapest goal pushed, when one is popped or the budget runs out
     node = parent[best] if found else deepest
     paths = np.empty((n, length, 4))
     tail, _, _ = _tail(states[node], target, k[node], frozen, until, clearance, u_max, h, length, True, index, end)
@@ -394,9 +399,10 @@ def search(start: np.ndarray, target: np.ndarray, frozen: np.ndarray | FrozenInd
     (None: all of them). A ``seed`` (N, M, 4), the previous plan read on from ``start`` (its first
     sample stands for ``start``), warm-starts the search with an incumbent: its inputs, replayed from
     ``start`` while they keep the clearance, up to the first state whose feedback keeps it to the end,
-    are a goal at its exact cost from the outset, so that the search stops as soon as nothing with a
-    lower ``f`` is left open, and returns it when the budget runs out first: it expands at most the
-    nodes a cold search expands, and keeps its bound of ``weight`` times the optimum. Returns paths
+    are a goal from the outset, keyed at ``weight`` times its exact cost, so that the search pops what
+    a cold one pops, stops no later, and returns the cheaper of the cold plan and the incumbent (the
+    incumbent when the budget runs out first): it expands at most the nodes a cold search expands, and
+    its plan costs at most the cold plan's. Returns paths
     (N, length, 4) sampled every ``h`` [s], whether they keep the clearance (False: ``budget`` expansions were spent;
     the deepest safe prefix, then the feedback), and the nodes expanded."""
     start = np.ascontiguousarray(start, dtype=float).reshape(-1, 4)
