@@ -47,6 +47,8 @@ import numpy as np
 from pegsn.control import capture_error, make_controller, time_to_capture
 from pegsn.control.discrete import discrete_min_time
 from pegsn.geometry import SLACK, pairs_within
+from pegsn.planning import base as planning_base
+from pegsn.planning import lattice
 from pegsn.planning.base import References, sample_trajectory
 from pegsn.planning.lattice import closest, discrete_rollout
 from pegsn.planning.sequential import rollout
@@ -233,10 +235,30 @@ def solve_batch(p0, v0, ref, starts, nbr_ptr, nbr_idx, h, q, r, pt, gain, u_max,
 def csr(rows: np.ndarray, cols: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """The pairs ``(rows[k], cols[k])`` as CSR over ``n`` rows: ptr (n + 1,) and the cols grouped by
     row, in their given order within a row (the form the compiled solver reads)."""
-    order = np.argsort(rows, kind="stable")
+    return _csr(np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64), int(n), False)
+
+
+@numba.njit(cache=True)
+def _csr(rows, cols, n, both):
+    """:func:`csr` compiled, a counting sort (stable): the one CSR builder from pairs, of the obstacle
+    lists (:func:`seen`) and of the neighbour sweep (:func:`_within`, whose pairs are its lists and go
+    into both rows: ``both``, each ``(rows[k], cols[k])`` followed by ``(cols[k], rows[k])``)."""
     ptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(rows, minlength=n), out=ptr[1:])
-    return ptr, np.asarray(cols)[order].astype(np.int64)
+    for k in range(len(rows)):
+        ptr[rows[k] + 1] += 1
+        if both:
+            ptr[cols[k] + 1] += 1
+    for i in range(n):
+        ptr[i + 1] += ptr[i]
+    idx = np.empty(ptr[n], dtype=np.int64)
+    fill = ptr[:n].copy()
+    for k in range(len(rows)):
+        idx[fill[rows[k]]] = cols[k]
+        fill[rows[k]] += 1
+        if both:
+            idx[fill[cols[k]]] = rows[k]
+            fill[cols[k]] += 1
+    return ptr, idx
 
 
 def neighbours(position: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -250,7 +272,8 @@ def neighbours(position: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndar
 @numba.njit(cache=True)
 def _within(position, radius, reach):
     """:func:`neighbours`: points sorted by x; each is paired with the later ones up to ``reach`` (``radius``
-    widened, so that no pair the exact distance admits is lost to rounding) further along x."""
+    widened, so that no pair the exact distance admits is lost to rounding) further along x; each pair
+    found goes into both of its rows (:func:`_csr`), and each row is sorted."""
     n = len(position)
     order = np.argsort(position[:, 0])
     first, second = [], []
@@ -264,19 +287,7 @@ def _within(position, radius, reach):
             if np.sqrt(dx * dx + dy * dy) <= radius:
                 first.append(i)
                 second.append(j)
-    ptr = np.zeros(n + 1, dtype=np.int64)
-    for k in range(len(first)):
-        ptr[first[k] + 1] += 1
-        ptr[second[k] + 1] += 1
-    for i in range(n):
-        ptr[i + 1] += ptr[i]
-    idx = np.empty(ptr[n], dtype=np.int64)
-    fill = ptr[:n].copy()
-    for k in range(len(first)):
-        idx[fill[first[k]]] = second[k]
-        fill[first[k]] += 1
-        idx[fill[second[k]]] = first[k]
-        fill[second[k]] += 1
+    ptr, idx = _csr(first, second, n, True)
     for i in range(n):
         idx[ptr[i]:ptr[i + 1]].sort()
     return ptr, idx
@@ -297,6 +308,8 @@ def threats(position: np.ndarray, planned: np.ndarray, ptr: np.ndarray, idx: np.
 
 @numba.njit(cache=True)
 def _threats(position, planned, ptr, idx, clearance2):
+    """:func:`threats`: a subset of a CSR kept in one pass, which builds nothing from pairs (through
+    :func:`_csr` it measured 1.3-2.4x the time, at 5 to 500 pursuers: ``bench_neighbours.py``)."""
     n = len(ptr) - 1
     kept_ptr = np.zeros(n + 1, dtype=np.int64)
     kept = np.empty(len(idx), dtype=np.int64)
@@ -361,6 +374,10 @@ def _shift(u, n, f):
             for d in range(2):
                 out[p, a, d] = (1.0 - f) * u[p, now, d] + f * u[p, after, d]
     return out
+
+
+#: the compiled kernels the follower calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = (_solve_batch, _within, _threats, _shift, lattice._discrete_rollout, planning_base._sample)
 
 
 class MPCFollower:
