@@ -94,15 +94,15 @@ def run_pegsn(method: str, batches, p_d, clutter, size):
 T0 = datetime.datetime(2025, 1, 1)  # Stone Soup's clock at scan 0
 
 
-def _stonesoup_models():
+def _stonesoup_models(q_std: float = 0.15):
     """Stone Soup's models of the scenes: (measurement, predictor, updater), the continuous
-    white-noise ``ConstantVelocity`` with q = 0.15 and r = 1.25 m (the module docstring)."""
+    white-noise ``ConstantVelocity`` with q = ``q_std`` (0.15, the module docstring) and r = 1.25 m."""
     from stonesoup.models.measurement.linear import LinearGaussian
     from stonesoup.models.transition.linear import CombinedLinearGaussianTransitionModel, ConstantVelocity
     from stonesoup.predictor.kalman import KalmanPredictor
     from stonesoup.updater.kalman import KalmanUpdater
 
-    transition = CombinedLinearGaussianTransitionModel([ConstantVelocity(0.15**2), ConstantVelocity(0.15**2)])
+    transition = CombinedLinearGaussianTransitionModel([ConstantVelocity(q_std**2), ConstantVelocity(q_std**2)])
     measurement = LinearGaussian(ndim_state=4, mapping=(0, 2), noise_covar=np.eye(2) * 1.25**2)
     return measurement, KalmanPredictor(transition), KalmanUpdater(measurement)
 
@@ -123,7 +123,7 @@ def _stonesoup_scans(batches, measurement) -> list[tuple[datetime.datetime, list
             for k in range(len(batches))]
 
 
-def run_stonesoup(kind: str, batches, p_d, clutter_density):
+def run_stonesoup(kind: str, batches, p_d, clutter_density, q_std: float = 0.15):
     from stonesoup.dataassociator.neighbour import GNNWith2DAssignment
     from stonesoup.dataassociator.probability import JPDA
     from stonesoup.deleter.time import UpdateTimeStepsDeleter
@@ -134,7 +134,7 @@ def run_stonesoup(kind: str, batches, p_d, clutter_density):
     from stonesoup.tracker.simple import MultiTargetMixtureTracker, MultiTargetTracker
     from stonesoup.types.state import GaussianState
 
-    measurement, predictor, updater = _stonesoup_models()
+    measurement, predictor, updater = _stonesoup_models(q_std)
     detector = [(when, set(detections)) for when, detections in _stonesoup_scans(batches, measurement)]
     gate_hyp = DistanceHypothesiser(predictor, updater, Mahalanobis(), missed_distance=3)
     initiator = MultiMeasurementInitiator(
@@ -177,7 +177,7 @@ def _associate_with_best(associator, tracks: list, detections: list, when) -> tu
 
 
 def run_stonesoup_mfa(batches, p_d, clutter_density, window: int, *, v_bar: float = 5.6, confirm: int = 5,
-                      delete_after: int = 4, components: int = 64):
+                      delete_after: int = 4, components: int = 64, q_std: float = 0.15):
     """Stone Soup's multi-frame assignment (``MFADataAssociator``, an N-scan MHT with ``slide_window =
     window``) over ``MFAHypothesiser(PDAHypothesiser)``, handed the reports on time at their sensing scans.
 
@@ -213,7 +213,7 @@ def run_stonesoup_mfa(batches, p_d, clutter_density, window: int, *, v_bar: floa
     from stonesoup.types.track import Track
     from stonesoup.types.update import GaussianMixtureUpdate
 
-    measurement, predictor, updater = _stonesoup_models()
+    measurement, predictor, updater = _stonesoup_models(q_std)
     hypothesiser = MFAHypothesiser(PDAHypothesiser(predictor, updater, clutter_spatial_density=clutter_density,
                                                    prob_detect=p_d, prob_gate=0.99, normalise=False))
     associator = MFADataAssociator(hypothesiser, slide_window=window)

@@ -18,7 +18,9 @@ averaged over the scans and then over paired seeds (same targets and reports for
 tracker); ``paired`` gives mean and 95% interval of pegsn minus each opponent.
 
 ``known_association`` (only with ``--only``) is the online bound: the tracker's filter on each
-target's own arrived reports, no association to make.
+target's own arrived reports, no association to make; paired against the opponents too (what
+no online tracker with this filter can beat at that delay). The motion model is shared: Stone
+Soup's q is MCMCDA's ``tracking.accel_noise_std`` (default 0.15; the scene's own is 0.05).
 
 Run: ``nice python benchmarks/bench_tracking_delay.py [SEEDS] [DELAYS...] [--only NAME,...]
 [--set tracking.KEY=NUMBER ...]`` (MCMCDA's keys beyond the defaults)
@@ -130,11 +132,14 @@ def known_association(reports: Reports, label: np.ndarray) -> list[np.ndarray]:
 
 
 def stonesoup(kind: str, reports: Reports) -> list[np.ndarray]:
+    """Stone Soup's ``kind`` handed the reports on time, with pegsn's motion model (its q is
+    ``tracking.accel_noise_std``, so ``--set accel_noise_std=...`` sets every tracker's)."""
     batches = [reports.select(reports.t_sensed == k) for k in range(SCANS)]
+    q_std = config().tracking.accel_noise_std
     if kind == "mfa":
         window = MCMCDATracker.from_config(config(), arrival(0.0)).window
-        return run_stonesoup_mfa(batches, P_D, CLUTTER / SIZE**2, window)[0]
-    return run_stonesoup(kind, batches, P_D, CLUTTER / SIZE**2)[0]
+        return run_stonesoup_mfa(batches, P_D, CLUTTER / SIZE**2, window, q_std=q_std)[0]
+    return run_stonesoup(kind, batches, P_D, CLUTTER / SIZE**2, q_std)[0]
 
 
 TRACKERS = {"mcmcda_offline": lambda r, d, lab: pegsn_offline(r), "mcmcda_online": lambda r, d, lab: pegsn_online(r, d),
@@ -185,7 +190,7 @@ def main() -> None:
         point = {name: {**{t: interval([r[t] for r in values]) for t in TERMS}, "s_per_run": seconds[name] / seeds,
                         "per_seed": [round(r["distance"], 4) for r in values]}
                  for name, values in rows.items()}
-        for ours in ("mcmcda_offline", "mcmcda_online"):
+        for ours in ("mcmcda_offline", "mcmcda_online", "known_association"):
             for other in ON_TIME:
                 if ours not in rows or other not in rows:
                     continue

@@ -5,7 +5,8 @@ For each scan from 5 on, the GOSPA (c = 10, p = 1) of the tracks the online trac
 on each target's own arrived reports) is split into terms, and the online excess is attributed:
 
 * ``missed``: a target unmatched because no track of the MAP is mostly its reports
-  (``no_track``), because such a track is not published (``unpublished``: too few reports or
+  (``no_track_seen0``, ``1``, ``2``, ``3``: by how many of its reports had arrived by then, 3
+  meaning 3 or more; the bound publishes a target from 2), because such a track is not published (``unpublished``: too few reports or
   too many misses), or because its published estimate is c or more away (``far``);
 * ``false``: a published estimate matched to no target, as a track mostly of false alarms
   (``clutter_track``), a second track of a matched target (``duplicate``), or a far estimate;
@@ -13,6 +14,9 @@ on each target's own arrived reports) is split into terms, and the online excess
   where the bound has none), split by whether the track's newest report is its target's own
   (``newest_own``) or not, and by the age of that report (scans since it was sensed, 3 meaning
   3 or more); less the bound's error on the targets online misses (``bound_on_missed``).
+  ``newest_other_by_own`` splits the ``newest_other`` part again, by the target's own report at
+  that newest scan: ``arrived`` (online had it and took another), ``in_transit`` (sensed, not
+  arrived yet: information the base station does not have) or ``undetected`` (no report).
 
 Per-scan means over the scans and seeds, so the parts of each term add up to its excess
 (``online_minus_bound``); ``no_track_scans`` gives the median and last scan of those misses.
@@ -48,6 +52,7 @@ def matched(truth: np.ndarray, est: np.ndarray) -> tuple[dict[int, int], dict[in
 
 def one_seed(seed: int, delay: float, out: defaultdict, when: list) -> None:
     truth, reports, label = scene(np.random.default_rng([seed, 12]), delay)
+    scan_of = np.rint(reports.t_sensed).astype(int)
     target_of = {tuple(p): int(lab) for p, lab in zip(reports.position, label, strict=True)}
     bound = known_association(reports, label)
     tracker = MCMCDATracker.from_config(config(), arrival(delay))
@@ -72,19 +77,26 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list) -> None:
         for r in set(range(len(x))) - set(pairs):
             why = ("far" if r in whose else "unpublished" if any(majority.get(i) == r for i in tracker._ids)
                    else "no_track")
+            if why == "no_track":
+                why += f"_seen{min(int(np.sum((label == r) & (reports.t_arrival <= k + 1e-9))), 3)}"
             out[f"missed_{why}"] += MISS
             out["localisation_bound_on_missed"] -= bound_err.get(r, 0.0)
-            if why == "no_track":
+            if why.startswith("no_track"):
                 when.append(k)
         for c in set(range(len(published))) - set(pairs.values()):
             why = ("clutter_track" if whose[c] == -1 else
                    "duplicate" if any(whose[pairs[r]] == whose[c] for r in pairs) else "far")
             out[f"false_{why}"] += MISS
         for r, c in pairs.items():
-            newest = max(reports_of[published[c].track_id])[1]
+            at, newest = max(reports_of[published[c].track_id])
             age = min(k - round(published[c].t), 3)
             key = f"localisation_{'newest_own' if newest == r else 'newest_other'}_age{age}"
             out[key] += err[r] - bound_err.get(r, 0.0)
+            if newest != r:
+                own = np.flatnonzero((label == r) & (scan_of == at))
+                why = ("undetected" if not len(own) else
+                       "arrived" if reports.t_arrival[own[0]] <= k + 1e-9 else "in_transit")
+                out[f"by_own_{why}"] += err[r] - bound_err.get(r, 0.0)
             out["pairs_" + key[13:]] += 1
 
 
@@ -95,7 +107,9 @@ def main() -> None:
         one_seed(seed, delay, out, when)
     scans = seeds * (SCANS - 5)
     report = {"seeds": seeds, "delay": delay,
-              **{k: round(v / scans, 3) for k, v in sorted(out.items()) if not k.startswith("pairs_")},
+              **{k: round(v / scans, 3) for k, v in sorted(out.items()) if not k.startswith(("pairs_", "by_own_"))},
+              "newest_other_by_own": {k[7:]: round(v / scans, 3) for k, v in sorted(out.items())
+                                      if k.startswith("by_own_")},
               "pairs": {k[6:]: int(v) for k, v in sorted(out.items()) if k.startswith("pairs_")},
               "no_track_scans": {"median": float(np.median(when)) if when else None, "max": max(when, default=None)}}
     report["online_minus_bound"] = {t: round(report[f"online_{t}"] - report[f"bound_{t}"], 3) for t in TERMS}
