@@ -54,11 +54,11 @@ _loaded: set = set()  # the kernels whose cached overloads this process has load
 
 def kernels_of(part: Any) -> tuple:
     """The compiled kernels (numba dispatchers) that a layer's part calls from Python: the ``KERNELS``
-    of the module that defines its class, or its function (a ``functools.partial``'s); none where
-    that module lists none."""
+    of the module that defines its function (a ``functools.partial``'s), or of the modules that
+    define its class and the classes it inherits from; none where those modules list none."""
     target = getattr(part, "func", part)
-    module = target.__module__ if inspect.isfunction(target) else type(target).__module__
-    return getattr(sys.modules.get(module), "KERNELS", ())
+    modules = [target.__module__] if inspect.isfunction(target) else [cls.__module__ for cls in type(target).__mro__]
+    return tuple(dict.fromkeys(kernel for module in modules for kernel in getattr(sys.modules.get(module), "KERNELS", ())))
 
 
 def load(kernels: Iterable[Any]) -> float:

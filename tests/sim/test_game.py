@@ -331,7 +331,7 @@ def test_a_layer_given_as_an_instance_replaces_the_configured_one():
 
 
 KERNEL_CHECK = """
-import gc, json
+import gc, json, sys
 from numba.core.dispatcher import Dispatcher
 from pegsn import config
 from pegsn.sim import Game
@@ -340,7 +340,7 @@ def overloads():
     return {f"{d.py_func.__module__}.{d.py_func.__qualname__}": len(d.signatures) for d in gc.get_objects()
             if isinstance(d, Dispatcher) and d.py_func.__module__.startswith("pegsn")}
 
-game = Game(config.load())
+game = Game(config.load(overrides=json.loads(sys.argv[1])))
 built = overloads()
 while not game.done:
     game.step()
@@ -350,15 +350,33 @@ print(json.dumps({"loaded": sorted(k for k, n in built.items() if n),
                   "kernel_load_s": game.result().kernel_load_s}))
 """
 
+#: one game per compiled part a configuration can choose: each tracker with kernels, each planner, the
+#: follower with obstacles, each control law and pursuer model (short games: only which kernels run counts)
+KERNEL_GAMES = {
+    "default": {},
+    "hierarchical tracker": {"tracking.method": "mcmcda-hierarchical"},
+    "gnn tracker": {"tracking.method": "gnn"},
+    "simultaneous planner": {"planning.method": "simultaneous", "evaders.count": 3, "pursuers.count": 3},
+    "encircle planner": {"planning.method": "encircle"},
+    "min-area planner": {"planning.method": "min-area"},
+    "obstacles": {"following.obstacles": [[50.0, 50.0, 3.0]]},
+    "double integrator, bang-bang": {"pursuers.model": "double-integrator", "control.method": "bang-bang"},
+    "discrete control": {"control.method": "discrete"},
+}
 
-def test_the_default_game_loads_every_kernel_it_calls_before_its_clock_starts():
-    """The layers' ``KERNELS`` cover the default game: in a fresh process, every compiled kernel the
-    game calls is loaded from numba's cache while the game is built (``kernel_load_s``, outside
-    ``wall_time_s``), and none is loaded or compiled while it plays. The game played here first
-    fills the cache where it is cold."""
-    run(config.load())
-    out = subprocess.run([sys.executable, "-c", KERNEL_CHECK], capture_output=True, text=True, timeout=300,
-                         check=True)
+
+@pytest.mark.parametrize("overrides", KERNEL_GAMES.values(), ids=KERNEL_GAMES.keys())
+def test_a_game_loads_every_kernel_it_calls_before_its_clock_starts(overrides):
+    """The parts' ``KERNELS`` (of their classes' modules, inherited ones included) cover what each game
+    calls: in a fresh process, every compiled kernel it calls is loaded from numba's cache while the
+    game is built (``kernel_load_s``, outside ``wall_time_s``), and none is loaded or compiled while it
+    plays. The game played here first fills the cache where it is cold. Before the inherited lists and
+    the simultaneous planner's, the hierarchical tracker and the simultaneous planner loaded 5
+    kernels each inside the game, and the obstacles case ``mpc._csr``."""
+    overrides = [f"{key}={json.dumps(value)}" for key, value in {"sim.duration_s": 8.0, **overrides}.items()]
+    run(config.load(overrides=overrides))
+    out = subprocess.run([sys.executable, "-c", KERNEL_CHECK, json.dumps(overrides)], capture_output=True,
+                         text=True, timeout=300, check=True)
     report = json.loads(out.stdout)
     assert report["in_game"] == []
-    assert len(report["loaded"]) == 19 and report["kernel_load_s"] > 0
+    assert report["loaded"] and report["kernel_load_s"] > 0

@@ -377,7 +377,7 @@ def _shift(u, n, f):
 
 
 #: the compiled kernels the follower calls, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
-KERNELS = (_solve_batch, _within, _threats, _shift, lattice._discrete_rollout, planning_base._sample)
+KERNELS = (_solve_batch, _within, _threats, _csr, _shift, lattice._discrete_rollout, planning_base._sample)
 
 
 class MPCFollower:

@@ -20,7 +20,7 @@ import numpy as np
 from pegsn.errors import PegsnError
 from pegsn.planning.base import References
 from pegsn.planning.lattice import MAX_JOINT
-from pegsn.planning.sequential import Search, assigned_targets, first_conflict, search_from_config, with_trajectories
+from pegsn.planning.sequential import KERNELS as SEARCH_KERNELS, Search, assigned_targets, first_conflict, search_from_config, with_trajectories
 from pegsn.tracking.base import Track
 
 
@@ -31,6 +31,11 @@ def joint_conflict(paths: np.ndarray, clearance: float, movable: np.ndarray) -> 
             for a in movable]
     hits = [hit for hit in hits if hit is not None]
     return min(hits) if hits else None
+
+
+#: the compiled kernels the planner calls (its searches are the sequential planner's), loaded before a game
+#: (:meth:`pegsn.sim.game.Game.reset`)
+KERNELS = SEARCH_KERNELS
 
 
 class SimultaneousPlanner:
