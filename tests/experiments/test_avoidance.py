@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pegsn.cli import main
-from pegsn.experiments.avoidance import COLUMNS, MODES, play, ring, summarise
+from pegsn.experiments.avoidance import COLUMNS, MODES, monte_carlo, play, ring, summarise
 
 
 def test_ring_puts_every_goal_at_the_antipode():
@@ -38,3 +38,11 @@ def test_cli_prints_and_writes_the_table_with_a_column_per_mode(tmp_path, capsys
     assert "no safety layer" in printed and "planner and MPC follower" in printed and "[m]" in printed
     lines = (tmp_path / "a" / "swap-table.md").read_text().splitlines()
     assert len(lines) == 2 + len(COLUMNS) and all(line.count("|") == 2 + len(MODES) for line in lines)
+
+
+def test_a_study_plays_every_game_under_the_extra_overrides():
+    """``extra`` reaches every game after the scenario's own keys: a swap cut to 5 s captures nothing
+    in either mode (it takes about 17 s), where the scenario's 60 s captures all."""
+    rows = monte_carlo("swap", range(1), ("none", "both"), extra=["sim.duration_s=5"])
+    assert [row["time_to_capture_all"] for mode in rows.values() for row in mode] == [None, None]
+    assert play("swap", "none", 0)["time_to_capture_all"] is not None

@@ -142,12 +142,14 @@ def play(name: str, mode: str, seed: int, extra: Iterable[str] = ()) -> dict:
 
 
 def monte_carlo(name: str, seeds: Iterable[int], modes: Iterable[str] = tuple(MODES),
-                progress: Callable[[], None] | None = None) -> dict[str, list[dict]]:
-    """Every mode of scenario ``name`` at every seed (paired: the same seeds for every mode)."""
+                progress: Callable[[], None] | None = None, extra: Iterable[str] = ()) -> dict[str, list[dict]]:
+    """Every mode of scenario ``name`` at every seed (paired: the same seeds for every mode), each under
+    the overrides ``extra`` too (``section.key=value``, after the scenario's and the mode's)."""
+    extra = list(extra)
     rows: dict[str, list[dict]] = {mode: [] for mode in modes}
     for seed in seeds:
         for mode in rows:
-            rows[mode].append({"seed": seed, **play(name, mode, seed)})
+            rows[mode].append({"seed": seed, **play(name, mode, seed, extra)})
             if progress is not None:
                 progress()
     return rows
@@ -254,13 +256,14 @@ def markdown(table: dict[str, dict]) -> str:
 
 
 def write_study(name: str, seeds: int, out: Path, modes: Iterable[str] = tuple(MODES),
-                progress: Callable[[int], Callable[[], None]] | None = None) -> tuple[list[Path], dict[str, dict]]:
-    """Play ``seeds`` seeds of scenario ``name`` in every mode; write ``NAME-games.json`` (one row per
-    game), ``NAME-table.json`` (:func:`summarise`) and ``NAME-table.md``; return the paths and the table.
-    ``progress(total)`` returns a tick callback."""
+                progress: Callable[[int], Callable[[], None]] | None = None,
+                extra: Iterable[str] = ()) -> tuple[list[Path], dict[str, dict]]:
+    """Play ``seeds`` seeds of scenario ``name`` in every mode, under the overrides ``extra`` too; write
+    ``NAME-games.json`` (one row per game), ``NAME-table.json`` (:func:`summarise`) and ``NAME-table.md``;
+    return the paths and the table. ``progress(total)`` returns a tick callback."""
     modes = list(modes)
     tick = progress(seeds * len(modes)) if progress is not None else None
-    rows = monte_carlo(name, range(seeds), modes, tick)
+    rows = monte_carlo(name, range(seeds), modes, tick, extra)
     table = summarise(rows)
     games, data, text = out / f"{name}-games.json", out / f"{name}-table.json", out / f"{name}-table.md"
     games.write_text(json.dumps(rows) + "\n")
