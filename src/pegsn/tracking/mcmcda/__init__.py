@@ -1,7 +1,7 @@
 """Multi-scan MCMC data association (Oh, Russell, Sastry, IEEE TAC 54(3), 2009, section V).
 
 :mod:`.model` the posterior of eq. (9) and the Kalman filter it scores tracks with;
-:mod:`.moves` the eight moves of section V-A, each proposal beside its reverse;
+:mod:`.moves` the eight moves of section V-A and two single-scan ones, each proposal beside its reverse;
 :mod:`.chain` the Metropolis-Hastings loop over a window and its MAP estimate.
 """
 
@@ -9,11 +9,12 @@ from pegsn.tracking.mcmcda import chain, model, moves
 from pegsn.tracking.mcmcda.chain import ChainResult, run_chain
 from pegsn.tracking.mcmcda.model import (MCMCDAModel, Prior, filter_track, log_posterior, make_prior, reachable,
                                          track_scores)
-from pegsn.tracking.mcmcda.moves import BIRTH, DEATH, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE
+from pegsn.tracking.mcmcda.moves import (BIRTH, DEATH, EXCHANGE, EXTENSION, MERGE, REDUCTION, REPLACE, SPLIT,
+                                         SWITCH, UPDATE)
 
 #: the compiled kernels that the functions above call, loaded before a game (:meth:`pegsn.sim.game.Game.reset`)
 KERNELS = (chain._chain, moves.neighbourhoods, model.track_score, model._filter_row, model.reachable_ij)
 
-__all__ = ["BIRTH", "DEATH", "EXTENSION", "KERNELS", "MERGE", "REDUCTION", "SPLIT", "SWITCH", "UPDATE", "ChainResult",
-           "MCMCDAModel", "Prior", "filter_track", "log_posterior", "make_prior", "reachable", "run_chain",
-           "track_scores"]
+__all__ = ["BIRTH", "DEATH", "EXCHANGE", "EXTENSION", "KERNELS", "MERGE", "REDUCTION", "REPLACE", "SPLIT", "SWITCH",
+           "UPDATE", "ChainResult", "MCMCDAModel", "Prior", "filter_track", "log_posterior", "make_prior", "reachable",
+           "run_chain", "track_scores"]
