@@ -97,3 +97,14 @@ def test_load_brings_in_the_cached_overloads_before_the_first_call(tmp_path):
     _package(tmp_path, keyed=True)
     assert _run(tmp_path, LOAD) == ["0", "0", "10"]  # nothing cached: the call compiled f
     assert _run(tmp_path, LOAD) == ["1", "1", "10"]  # cached: loaded before the call
+
+
+def test_load_leaves_what_has_no_cache_index_to_its_first_call():
+    """A plain function (what a kernel is under NUMBA_DISABLE_JIT) and an uncached kernel: nothing to
+    load, no error."""
+    import numba
+
+    from pegsn.numba_cache import load
+
+    uncached = numba.njit(lambda: 1)
+    assert load([lambda: 1, uncached]) >= 0.0 and uncached.signatures == []

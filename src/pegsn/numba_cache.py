@@ -69,14 +69,17 @@ def load(kernels: Iterable[Any]) -> float:
     the function's bytecode): the signatures that earlier runs compiled. Numba would load each one at
     its first call instead, inside whatever times that call (0.3-0.9 s for the default game's 19
     kernels, about half of it numba's type system, once a process). A kernel already loaded by this
-    process is skipped; one the cache does not hold yet is compiled at its first call, as before."""
+    process is skipped; one the cache does not hold yet is compiled at its first call, as before. numba
+    has no public reader of its cache's index: where its private one is missing (a plain function,
+    under ``NUMBA_DISABLE_JIT``, a kernel without ``cache=True``, or a numba that renamed it), the
+    kernel is left to its first call."""
     start = time.perf_counter()
     for kernel in kernels:
         if kernel in _loaded:
             continue
         _loaded.add(kernel)
-        cache = getattr(kernel, "_cache", None)  # numba's index of its cached overloads has no public reader
-        if not hasattr(cache, "_cache_file"):  # no cache=True, or NUMBA_DISABLE_JIT: nothing to load
+        cache = getattr(kernel, "_cache", None)
+        if not (hasattr(getattr(cache, "_cache_file", None), "_load_index") and hasattr(cache, "_index_key")):
             continue
         codegen = kernel.targetctx.codegen()
         for key in cache._cache_file._load_index():
