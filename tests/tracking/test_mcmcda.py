@@ -11,11 +11,7 @@ autocorrelation, no burn-in). ``n`` is chosen so that every cell expects at leas
 
 Power, shown by mutants (``PEGSN_MUTANTS=1 pytest tests/tracking/test_mcmcda.py -k mutant``
 copies the package, plants the bug and expects the pair's test to fail): the track switch's
-reverse without its move-type probability (the defect of issue 12; the switch now draws its
-partner among the tracks that can exchange tails with the first, and a mutant that counts only
-the first track's partners, ``2 / n_a`` for ``1 / n_a + 1 / n_b``, passes the three-lane window
-even at 200 counts a cell, p = 0.61: its errors, factors 3/4 and 3/2 by which track is drawn
-first, balance there) and the merge's reverse
+reverse without its move-type probability (the defect of issue 12) and the merge's reverse
 with ``log(n - 2)`` for ``log(n - 3)``; the merge window holds tracks of 4, 5 and 6 reports so
 that the merge's reverse depends on the track's length. Both fail (run of 2026-12-16, 198 s
 for the two, most of it compiling). The birth's reverse over ``ntr + 1`` tracks fails the
@@ -30,6 +26,21 @@ moves (exchange, replacement) have their own windows, also with a continuing tra
 exchange's reverse doubled (``+ log 2``), the replacement's reverse over one candidate more, and
 a chain that ignores the search power ``beta`` (its test: split and merge at beta = 2 against
 the exact pi^2) each fail (run of 2026-12-16, 241 s for the three at load 4.5).
+
+The partner counts: the switch and the exchange draw a track a, then its partner b among the
+n_a tracks it can exchange with, and count both routes to the new pair, 1 / n_a + 1 / n_b. A
+count of the same form forward and back cancels in every move that leaves (n_a, n_b) as they
+were, as every move does in the crossing windows (two tracks: every count is 1); in the
+three-lane windows most moves change them
+(:func:`test_the_three_lane_moves_change_the_partner_counts`), and counting only the partner's
+partners, ``2 / n_b``, fails both (``PEGSN_MUTANTS=1``; run of 2026-12-16 over 10,465 chains:
+p = 1.5e-38 for the exchange, 4e-62 for the switch, the honest chains 0.085 and 0.15; on the
+crossing windows the mutant's chains are the honest ones, p = 0.41 and 0.51). Counting only
+the first track's, ``2 / n_a``, is no error and no test can fail it: it is the
+Metropolis-Hastings ratio n_a / n_a' of the route that drew a first, whose reverse draws a's
+new row first, a kernel that keeps the posterior exactly on its own (its transition matrix,
+enumerated once on the three-lane window, keeps it to 1e-15 for both moves; its chains give
+p = 0.62 and 0.35 at 200 counts a cell, the honest ones 0.37 and 0.40).
 """
 
 import dataclasses
@@ -358,21 +369,56 @@ def test_each_move_pair_keeps_the_exact_posterior(pair):
     assert p_value > 1e-3, (pair, p_value, cells, n)
 
 
+def _kernel_window(pos, scans, prior=None):
+    """(model, window, n_obs) as the kernels see them, for tests of the moves' helpers."""
+    from pegsn.tracking.mcmcda.moves import Window, neighbourhoods
+
+    m = PAIR_MODEL.params()
+    pos, scans = np.ascontiguousarray(pos, dtype=float), np.asarray(scans, dtype=np.int64)
+    w = Window(pos, scans, int(scans.max()) + 1, *neighbourhoods(pos, scans, m.v_bar, m.d_bar),
+               make_prior(len(scans)) if prior is None else make_prior(*prior))
+    return m, w, len(scans) if prior is None else prior[0]
+
+
+def test_the_three_lane_moves_change_the_partner_counts():
+    """Why the three-lane windows test the partner counts n_a, n_b of the exchange and the switch
+    (1 / n_a + 1 / n_b, both routes) and the crossing ones do not: an error in the counts of the
+    same form forward and back (``2 / n_b``, the partner's partners only) cancels in every move
+    that leaves (n_a, n_b) as they were, as every exchange and switch does in the crossing
+    windows; here most moves change them (the middle track, holding an outer lane's report, can
+    no longer exchange with the other outer lane)."""
+    from pegsn.tracking.mcmcda.moves import _exchange_partners, _partners, _swap
+
+    pos, scans, start = THREE_LANES
+    m, w, n_obs = _kernel_window(pos, scans)
+    found = np.empty(len(start), dtype=np.int64)
+    for move, partners in ((EXCHANGE, _exchange_partners), (SWITCH, _partners)):
+        routes = changed = 0
+        for hyp in _component(PAIR_MODEL, pos, scans, start, (move,), n_obs):
+            rows = _rows(hyp, scans, w.T)
+            for a, t in itertools.product(range(len(rows)), range(w.T - (move == SWITCH))):
+                for b in found[:partners(m, w, rows, len(rows), a, t, found)].copy():
+                    new = rows.copy()
+                    if move == EXCHANGE:
+                        new[[a, b], t] = rows[[b, a], t]
+                    else:
+                        _swap(m, w, rows[a], rows[b], t, new[a], new[b])
+                    counts = [partners(m, w, x, len(rows), k, t, found) for x in (rows, new) for k in (a, b)]
+                    routes += 1
+                    changed += counts[:2] != counts[2:]
+        assert changed > routes / 2 > 50, (move, changed, routes)
+
+
 def test_the_switch_partner_test_agrees_with_building_the_rows():
     """``_switchable`` (the switch's partner test, which does not build the rows) says exactly what
     ``_swap`` and ``_same_pair`` say: on every hypothesis the switch connects in the crossing and
     three-lane windows (with and without a continuing track), for every ordered pair and cut."""
-    from pegsn.tracking.mcmcda.moves import Window, _same_pair, _swap, _switchable, neighbourhoods
+    from pegsn.tracking.mcmcda.moves import _same_pair, _swap, _switchable
 
     checked = 0
     for (pos, scans, start, *prior) in (CROSSING, THREE_LANES, CONTINUING_CROSSING):
-        T = int(scans.max()) + 1
-        n_obs = len(scans) if not prior else prior[0][0]
-        kernel_prior = make_prior(len(scans)) if not prior else make_prior(*prior[0])
-        m = PAIR_MODEL.params()
-        w = Window(np.ascontiguousarray(pos, dtype=float), np.asarray(scans, dtype=np.int64), T,
-                   *neighbourhoods(np.ascontiguousarray(pos, dtype=float), np.asarray(scans, dtype=np.int64),
-                                   m.v_bar, m.d_bar), kernel_prior)
+        m, w, n_obs = _kernel_window(pos, scans, prior[0] if prior else None)
+        T = w.T
         oa, ob = np.empty(T, dtype=np.int64), np.empty(T, dtype=np.int64)
         for hyp in _component(PAIR_MODEL, pos, scans, start, (SWITCH,), n_obs):
             rows = _rows(hyp, scans, T)
@@ -545,6 +591,14 @@ MUTANTS = {
         "    return -math.log(ntr) - math.log(w.T) - math.log(_replacements(m, w, tr, ntr, owner, a, t, found))\n",
         "    return -math.log(ntr) - math.log(w.T) - math.log(_replacements(m, w, tr, ntr, owner, a, t, found) + 1)\n",
         f"{_PAIR_TEST}[replace]", "assert p_value > 1e-3"),
+    "exchange counts only the partner's partners": (
+        "tracking/mcmcda/moves.py", "    return math.log(1.0 / n_a + 1.0 / n_b) - math.log(ntr) - math.log(w.T)\n",
+        "    return math.log(2.0 / n_b) - math.log(ntr) - math.log(w.T)\n", f"{_PAIR_TEST}[exchange-three]",
+        "assert p_value > 1e-3"),
+    "switch counts only the partner's partners": (
+        "tracking/mcmcda/moves.py", "            total += 1.0 / n_a + 1.0 / _partners(m, w, tr, ntr, b, c, found)\n",
+        "            total += 2.0 / _partners(m, w, tr, ntr, b, c, found)\n", f"{_PAIR_TEST}[switch-three]",
+        "assert p_value > 1e-3"),
     "chain ignores beta": ("tracking/mcmcda/chain.py", "            log_alpha = m.beta * delta + log_rev - log_fwd\n",
                            "            log_alpha = delta + log_rev - log_fwd\n", f"{_PAIR_TEST}[split-merge-beta-2]",
                            "assert p_value > 1e-3"),
