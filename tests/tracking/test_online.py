@@ -10,10 +10,10 @@ from pegsn.errors import PegsnError
 from pegsn.network.base import Reports
 from pegsn import registry
 from pegsn.tracking import MCMCDATracker, make_tracker
-from pegsn.tracking.mcmcda import log_posterior, run_chain
+from pegsn.tracking.mcmcda import filter_track, log_posterior, make_prior, run_chain
 from pegsn.tracking.metrics import gospa
-from pegsn.tracking.online import (ReportWindow, SettledTrack, TrackIdentities, anchor_uid, fold, greedy_seed,
-                                   model_from_config, solve_window)
+from pegsn.tracking.online import (ReportWindow, SettledTrack, TrackIdentities, anchor_uid, fold, greedy_seed, mixed,
+                                   model_from_config, newest_log_odds, solve_window)
 
 STARTS = [[20, 20, 0.4, 0.2], [80, 30, -0.3, 0.4], [50, 80, 0.1, -0.4]]
 CONFIG = build({"tracking": {"method": "mcmcda"}})
@@ -353,3 +353,72 @@ def test_a_window_with_more_lone_continuing_tracks_than_half_its_reports_is_solv
                           50, np.random.default_rng(0), gate=13.8, continuing=continuing, first=10)
     led = sorted(int(-1 - t[0]) for t in tracks if t[0] < 0)
     assert led == list(range(6))  # every identity keeps its track; the report joins identity 0 or is clutter
+
+
+def test_newest_log_odds_is_the_posterior_ratio_of_the_two_hypotheses():
+    """:func:`newest_log_odds` is log eq. (9) of the hypothesis minus that of the same hypothesis
+    with one track's newest report a false alarm (whole hypotheses, :func:`log_posterior`), with
+    scans in transit and with a continuing track; ``inf`` where the shorter track would not be
+    one (a single report)."""
+    model = model_from_config(CONFIG)
+    pos, scans = _line(6)
+    pos = np.vstack([pos, [[14.0, 13.5], [70.0, 20.0], [71.0, 20.5]]])
+    scans = np.r_[scans, 4, 1, 2]
+    prior = make_prior(len(scans), np.array([[30.0, 60.0, 1.0, 0.0]]), np.diag([1.0, 1.0, 0.2, 0.2])[None])
+    pos = np.vstack([pos, [[30.0, 60.0]]])
+    scans = np.r_[scans, 0]
+    tracks = -np.ones((3, 6), dtype=np.int64)
+    tracks[0, :6] = np.arange(6)  # the target, its newest report at scan 5
+    tracks[1, [1, 2]] = [7, 8]  # two reports: no shorter track
+    tracks[2, [0, 3]] = [9, 3]  # the anchor and the target's report at scan 3 (which the target lacks)
+    tracks[0, 3], tracks[0, 4] = -1, 6  # the target holds the false alarm at scan 4 instead of its own
+    arrived = np.array([1.0, 1.0, 1.0, 0.9, 0.6, 0.3])
+    odds = newest_log_odds(model, pos, scans, 6, tracks, arrived, prior, 0)
+    whole = log_posterior(model, pos, scans, 6, tracks, arrived, prior, 0)
+    for k in (0, 2):
+        shorter = tracks.copy()
+        shorter[k, np.flatnonzero(tracks[k] >= 0)[-1]] = -1
+        assert odds[k] == pytest.approx(whole - log_posterior(model, pos, scans, 6, shorter, arrived, prior, 0), abs=1e-9)
+    assert odds[1] == np.inf and np.isfinite(odds[0]) and np.isfinite(odds[2])
+
+
+def test_mixed_gives_the_moments_of_the_mixture():
+    """The mean and covariance of ``w N(x1, P1) + (1 - w) N(x0, P0)`` against 200,000 draws (seed 0):
+    each moment within 5 standard errors (a mixture without the spread of the means,
+    ``w (1 - w) d d^T``, fails it: run of 2026-12-16)."""
+    rng = np.random.default_rng(0)
+    w, x1, x0 = 0.3, np.array([1.0, 2.0, 0.5, 0.0]), np.array([3.0, 1.0, 0.0, 0.4])
+    P1, P0 = np.diag([0.5, 0.4, 0.1, 0.1]), np.diag([1.0, 0.8, 0.2, 0.3])
+    n = 200_000
+    pick = rng.random(n) < w
+    draws = np.where(pick[:, None], rng.multivariate_normal(x1, P1, n), rng.multivariate_normal(x0, P0, n))
+    x, P = mixed(w, x1, P1, x0, P0)
+    se_mean = np.sqrt(np.diag(P) / n)
+    assert np.all(np.abs(draws.mean(axis=0) - x) < 5 * se_mean)
+    centred = draws - draws.mean(axis=0)
+    sample = centred.T @ centred / (n - 1)
+    se_cov = np.sqrt((np.outer(np.diag(P), np.diag(P)) + P**2) / n)  # normal-theory SE, a fair bound here
+    assert np.all(np.abs(sample - P) < 5 * se_cov), (sample - P) / se_cov
+
+
+def test_a_track_is_published_as_the_mixture_over_its_newest_report():
+    """With the chain's steps at 0 (the MAP is the seed), a target's newest report 5 m off its
+    line is published as the mixture of its filter with and without that report, weighted by the
+    logistic of :func:`newest_log_odds` (whose sign the test above holds: flipped, it fails there)."""
+    model = model_from_config(build({"network": {"false_alarm_rate": 30.0}, "tracking": {"method": "mcmcda"}}))
+    tracker = MCMCDATracker(model, window=10, samples=0)
+    pos, scans = _line(7)
+    pos[6] += [0.0, 5.0]
+    published = []
+    for k in range(7):
+        batch = Reports(position=pos[k:k + 1], t_sensed=np.array([float(k)]), t_arrival=np.array([float(k)]))
+        published = tracker.update(float(k), batch)
+    assert len(published) == 1
+    row = np.arange(7)
+    with_it = filter_track(model, pos, row)
+    without = filter_track(model, pos, np.r_[row[:6], -1])
+    w = 0.5 * (1 + math.tanh(tracker._odds[0] / 2))
+    assert 0.05 < w < 0.95
+    x, P = mixed(w, with_it[0][6], with_it[1][6], without[0][6], without[1][6])
+    np.testing.assert_allclose(published[0].state, x, atol=1e-9)
+    np.testing.assert_allclose(published[0].covariance, P, atol=1e-9)

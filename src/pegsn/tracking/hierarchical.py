@@ -91,7 +91,7 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
         self.centres = supernodes
 
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, previous: list[np.ndarray],
-               continuing: dict[int, SettledTrack]) -> list[np.ndarray]:
+               continuing: dict[int, SettledTrack]) -> tuple[list[np.ndarray], None]:
         """Each area's window chain on its own reports and the continuing tracks it sees (warm
         started from its own previous MAP), then the fusion at the base station."""
         first = self.reports.first
@@ -113,4 +113,4 @@ class HierarchicalMCMCDATracker(MCMCDATracker):
         keys = [*map(int, uid), *(anchor_uid(i) for i in ids)]
         home_of = dict(zip(keys, map(int, home), strict=True))
         scan_of = dict(zip(keys, [*map(int, scans), *(continuing[i].scan - first for i in ids)], strict=True))
-        return fuse(local, home_of, scan_of)
+        return fuse(local, home_of, scan_of), None

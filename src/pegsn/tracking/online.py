@@ -24,7 +24,14 @@ window and before it, under the same identity) and at most ``max_misses`` scans 
 last report that should have arrived by now (P(arrived) >= 1/2),
 each with the Kalman state and covariance at its last report (``Track.t`` is that report's
 scan time; consumers propagate, errata 4), its identity, and its age in scans since the
-identity was first given.
+identity was first given. That state is the posterior mean over the newest report's
+association (TAC eq. 9, given the rest of the MAP hypothesis, :func:`newest_log_odds`): the
+mixture of the filter with the newest report (its target's, probability ``w``) and without it
+(a false alarm, the filter predicted), :func:`mixed`. The MAP decides that report either way;
+under clutter and delays the newest report is the one a track most often takes wrongly (one the
+target's own report, still in transit or missed, would have beaten), and the mixture is what
+eq. (9) says of it. Final associations, the settled filters and the offline estimate
+(:meth:`final_tracks`) are the MAP's.
 
 Windows conditioned on the past (issue 12): a report whose scan leaves the window is final,
 and it is folded into a filter kept per identity (:class:`SettledTrack`). An identity whose
@@ -315,7 +322,7 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
                  previous: list[np.ndarray], samples: int, rng: np.random.Generator, *,
                  gate: float, arrived: np.ndarray | None = None,
                  continuing: dict[int, SettledTrack] | None = None, first: int = 0,
-                 origin: int | None = None) -> list[np.ndarray]:
+                 origin: int | None = None, newest_odds: bool = False):
     """One window of Algorithm 4: warm start from ``previous`` (tracks as uid arrays), greedy
     joins within the chi-square ``gate``, ``samples`` chain steps on the posterior with the
     reports in transit (``arrived`` (n_scans,), see :meth:`MCMCDAModel.late_terms`) and the
@@ -323,7 +330,8 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
     absolute scan ``first``; each at most d_bar scans before it), the targets present at the
     absolute scan ``origin`` (the data's first) born with the model's ``initial_density``
     (:meth:`MCMCDAModel.birth_terms`); returns the MAP tracks as uid arrays in scan order, a
-    track led by an anchor with its :func:`anchor_uid` first."""
+    track led by an anchor with its :func:`anchor_uid` first. With ``newest_odds``, also each
+    track's :func:`newest_log_odds` ((K,) array)."""
     continuing = continuing or {}
     ids = sorted(continuing)
     depth = max((first - continuing[i].scan for i in ids), default=0)  # the scans before the window in view
@@ -351,7 +359,35 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
     start = None if origin is None else origin - first + depth
     keep = (np.arange(len(seed)) < len(fixed)) | (track_scores(model, pos, scans, T, seed, arrived, prior, start) > 0)
     result = run_chain(model, pos, scans, T, samples, rng, init=seed[keep], arrived=arrived, prior=prior, start=start)
-    return [uid[row[row >= 0]] for row in result.tracks]
+    tracks = [uid[row[row >= 0]] for row in result.tracks]
+    if not newest_odds:
+        return tracks
+    return tracks, newest_log_odds(model, pos, scans, T, result.tracks, arrived, prior, start)
+
+
+def newest_log_odds(model: MCMCDAModel, pos: np.ndarray, scans: np.ndarray, n_scans: int, tracks: np.ndarray,
+                    arrived: np.ndarray | None, prior: Prior, start: int | None) -> np.ndarray:
+    """(K,) for each track of the hypothesis ``tracks`` (K, n_scans), the log odds of eq. (9) that
+    its newest report is its target's, given the rest of the hypothesis: the log posterior of
+    the hypothesis minus that of the same with the newest report a false alarm (its track ending
+    one report earlier, so the tail term of the reports still in transit, :meth:`MCMCDAModel.late_terms`,
+    weighs that the target's report there may not have arrived). The two hypotheses differ in
+    that one track, so this is the difference of its :func:`track_scores`. ``inf`` where the
+    track would be left with a single report (no hypothesis holds it) or with its anchor alone."""
+    tracks = np.asarray(tracks, dtype=np.int64).reshape(-1, n_scans)
+    shorter = tracks.copy()
+    odds = np.full(len(tracks), np.inf)
+    held = (tracks >= 0).sum(axis=1)
+    anchored = np.array([row[row >= 0][0] >= prior.n_obs if h else False for row, h in zip(tracks, held, strict=True)],
+                        dtype=bool)
+    which = np.flatnonzero((held >= 3) | ((held == 2) & anchored))
+    if not len(which):
+        return odds
+    for k in which:
+        shorter[k, np.flatnonzero(tracks[k] >= 0)[-1]] = -1
+    scores = track_scores(model, pos, scans, n_scans, np.vstack([tracks[which], shorter[which]]), arrived, prior, start)
+    odds[which] = scores[:len(which)] - scores[len(which):]
+    return odds
 
 
 @dataclass
@@ -399,6 +435,21 @@ class SettledTrack:
     hits: int
 
 
+def predicted(model: MCMCDAModel, settled: SettledTrack, scan: int) -> tuple[np.ndarray, np.ndarray]:
+    """``settled``'s state and covariance predicted to absolute ``scan`` (eq. 22, one scan at a time,
+    as the chain's filter)."""
+    x, P = settled.x, settled.P
+    for _ in range(scan - settled.scan):
+        x, P = kalman.predict(x, P, model.scan_period_s, model.q_std)
+    return x, P
+
+
+def mixed(w: float, x1: np.ndarray, P1: np.ndarray, x0: np.ndarray, P0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and covariance of the mixture ``w N(x1, P1) + (1 - w) N(x0, P0)``."""
+    d = x1 - x0
+    return x0 + w * d, w * P1 + (1 - w) * P0 + w * (1 - w) * np.outer(d, d)
+
+
 def start_state(model: MCMCDAModel, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The chain's filter start at a track's first report: ``[y, 0, 0]``, ``diag(r^2, r^2, v0^2, v0^2)``."""
     x = np.array([y[0], y[1], 0.0, 0.0])
@@ -411,9 +462,7 @@ def fold(model: MCMCDAModel, settled: SettledTrack | None, scan: int, y: np.ndar
     if settled is None:
         x, P = start_state(model, y)
         return SettledTrack(scan, x, P, 1)
-    x, P = settled.x, settled.P
-    for _ in range(scan - settled.scan):  # one scan at a time, as the chain's filter
-        x, P = kalman.predict(x, P, model.scan_period_s, model.q_std)
+    x, P = predicted(model, settled, scan)
     x, P, _, _, _ = kalman.update(x, P, y, model.r_std)
     return SettledTrack(scan, x, P, settled.hits + 1)
 
@@ -456,6 +505,7 @@ class MCMCDATracker:
     _rng: np.random.Generator | None = None
     _tracks: list[np.ndarray] = field(default_factory=list)  # the last MAP's tracks (uid arrays)
     _ids: list[int] = field(default_factory=list)  # and their identities
+    _odds: np.ndarray | None = None  # and their newest_log_odds
     _folds: dict[int, FoldChain] = field(default_factory=dict)  # track id -> its published folds
 
     def __post_init__(self) -> None:
@@ -504,7 +554,7 @@ class MCMCDATracker:
         continuing = {i: st for i, st in self.settled.items() if first - self.model.d_bar <= st.scan < first}
         previous = [np.r_[anchor_uid(i), track[track >= 0]] if i in continuing else track[track >= 0]
                     for i, track in zip(self._ids, self._tracks, strict=True)]
-        self._tracks = self._solve(uid, scans, pos, previous, continuing)
+        self._tracks, self._odds = self._solve(uid, scans, pos, previous, continuing)
         return self._publish(self._tracks, uid, scans, pos)
 
     def place(self, supernodes: np.ndarray) -> None:
@@ -540,12 +590,13 @@ class MCMCDATracker:
                     self.settled[track_id] = fold(self.model, before, scan, y)
 
     def _solve(self, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, previous: list[np.ndarray],
-               continuing: dict[int, SettledTrack]) -> list[np.ndarray]:
+               continuing: dict[int, SettledTrack]) -> tuple[list[np.ndarray], np.ndarray | None]:
         """The window's MAP tracks (uid arrays, see :func:`solve_window`) from the ``previous``
-        ones and the ``continuing`` tracks; the hierarchical tracker replaces this step."""
+        ones and the ``continuing`` tracks, and their :func:`newest_log_odds` (None: each track
+        is published at its newest report); the hierarchical tracker replaces this step."""
         return solve_window(self.model, uid, scans, pos, self.window, previous, self.samples, self._rng,
                             gate=self.gate, arrived=self.arrived(), continuing=continuing, first=self.reports.first,
-                            origin=self.reports.origin)
+                            origin=self.reports.origin, newest_odds=True)
 
     def arrived(self) -> np.ndarray | None:
         """(window,) the probability that a report of each window scan has arrived by now."""
@@ -563,7 +614,8 @@ class MCMCDATracker:
         for u in uid:  # the window's reports are re-associated: false alarms lose their old id
             self.assoc.pop(int(u), None)
         out = []
-        for track_id, track in zip(ids, tracks, strict=True):
+        odds = np.full(len(tracks), np.inf) if self._odds is None else self._odds
+        for track_id, track, newest in zip(ids, tracks, odds, strict=True):
             track = track[track >= 0]
             for u in track:
                 self.assoc[int(u)] = track_id
@@ -574,14 +626,22 @@ class MCMCDATracker:
             hits = len(js) + (before.hits if before is not None else 0)
             if hits < self.confirm_hits or self._misses_after(last) > self.max_misses:
                 continue
+            w = 0.5 * (1.0 + math.tanh(newest / 2))  # P(the newest report is its target's), the logistic of its odds
             if before is None:
                 row = -np.ones(self.window, dtype=np.int64)
                 row[scans[js]] = js
                 xs, Ps = filter_track(self.model, pos, row)
                 x, P = xs[last - first], Ps[last - first]
+                if w < 1.0:
+                    row[scans[js[-1]]] = -1
+                    xs, Ps = filter_track(self.model, pos, row)
+                    x, P = mixed(w, x, P, xs[last - first], Ps[last - first])
             else:
                 end = self._fold_window(track_id, before, uid[js], first + scans[js], pos[js])
                 x, P = end.x, end.P
+                if w < 1.0:
+                    steps = self._folds[track_id].steps
+                    x, P = mixed(w, x, P, *predicted(self.model, steps[-2][1] if len(steps) >= 2 else before, last))
             out.append(Track(track_id=track_id, state=x, covariance=P, t=last * self.model.scan_period_s,
                              age=now - self.identities.born[track_id]))
         return sorted(out, key=lambda tr: tr.track_id)
