@@ -227,18 +227,23 @@ def test_the_configured_gate_reaches_the_greedy_seed(scene, monkeypatch, method)
     assert gates and set(gates) == {5.5}
 
 
+#: (supernodes, region side [m], r_t [m], the hops from a cell's farthest node: ceil(side / sqrt(n) / sqrt(2) / r_t))
+DELAY_NETWORKS = [(49, 100.0, 20.0, 1), (4, 100.0, 20.0, 2), (1, 100.0, 30.0, 3), (1, 100.0, 20.0, 4),
+                  (1, 447.0, 20.0, 16)]
+
+
 @pytest.mark.parametrize("p_de", [0.01, 0.05, 0.3, 0.5, 0.9])
-@pytest.mark.parametrize("n_supernodes", [1, 4, 49])
-def test_the_network_delay_law_is_scipy_negative_binomial_bit_for_bit(p_de, n_supernodes):
+@pytest.mark.parametrize(("n_supernodes", "side", "r_t", "hops"), DELAY_NETWORKS)
+def test_the_network_delay_law_is_scipy_negative_binomial_bit_for_bit(p_de, n_supernodes, side, r_t, hops):
     """network_arrival's incomplete beta is exactly ``scipy.stats.nbinom.cdf`` (the oracle, which the
-    tracker no longer imports), at 2, 4 and 8 hops and every age."""
+    tracker no longer imports) at 1, 2, 3, 4 and 16 hops (counted by hand for each network) and every
+    age; the hop count rounded instead of ceiled fails at 3 hops."""
     from scipy.stats import nbinom
 
     from pegsn.tracking.online import AGES, network_arrival
 
-    config = build({"tracking": {"method": "mcmcda"}, "network": {"p_de": p_de, "n_supernodes": n_supernodes}})
-    net, region = config.network, config.region
-    hops = max(1, math.ceil(math.sqrt(region.area / net.n_supernodes) / math.sqrt(2) / net.r_t))
+    config = build({"tracking": {"method": "mcmcda"}, "network": {"p_de": p_de, "n_supernodes": n_supernodes, "r_t": r_t},
+                    "region": {"width": side, "height": side}})
     delays = np.floor(np.arange(AGES) * config.sim.scan_period_s / config.delay_step_s + 1e-9)
     np.testing.assert_array_equal(network_arrival(config, AGES), nbinom.cdf(delays, hops, 1.0 - p_de))
 
