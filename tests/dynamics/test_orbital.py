@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.linalg import expm
 
 from pegsn import config
 from pegsn.dynamics import orbital
@@ -39,6 +40,22 @@ def test_transition_is_the_closed_form_and_gamma_its_integral(t):
     quad_s = np.linspace(0, t, 2001)
     integrand = np.stack([closed_form(n, t - s)[:, 2:] for s in quad_s])
     np.testing.assert_allclose(gamma, np.trapezoid(integrand, quad_s, axis=0), rtol=1e-5, atol=1e-12)
+
+
+def test_transition_runs_blas_in_one_thread_with_scipys_bits_and_restores_the_pool(monkeypatch):
+    """The exponential runs with one BLAS thread (13-20 ms a call at load 5 in the pool, 0.05 ms in one),
+    gives the bits of the unlimited ``expm``, and leaves the libraries' thread counts as they were."""
+    seen = []
+    monkeypatch.setattr(orbital, "expm", lambda m: seen.append(orbital._BLAS.info()) or expm(m))
+    before = [lib["num_threads"] for lib in orbital._BLAS.info()]
+    n, t = orbital.mean_motion(500), 0.0123456
+    phi, gamma = orbital.transition.__wrapped__(n, t)
+    assert seen and all(lib["num_threads"] == 1 for lib in seen[0])
+    assert [lib["num_threads"] for lib in orbital._BLAS.info()] == before
+    augmented = np.zeros((6, 6))
+    augmented[:4, :4], augmented[:4, 4:] = orbital.cw_matrices(n)
+    full = expm(augmented * t)
+    assert np.array_equal(phi, full[:4, :4]) and np.array_equal(gamma, full[:4, 4:])
 
 
 def test_no_orbit_is_the_double_integrator():

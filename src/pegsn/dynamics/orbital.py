@@ -12,6 +12,9 @@ States are ``(..., 4)`` ``[x, y, vx, vy]`` [m, m, m/s, m/s] as everywhere else, 
 [m/s^2]. ``n = 0`` is the paper's inertial plane (the double integrator (7)). The discrete-time
 transition with the input held over a step (zero-order hold) is exact: ``expm`` of the augmented
 matrix ``[[A, B], [0, 0]] dt`` gives ``Phi = e^{A dt}`` and ``Gamma = int_0^dt e^{A s} B ds``.
+That exponential is of a 6 x 6 matrix, so it runs in one BLAS thread: on a loaded machine each call
+that wakes scipy's OpenBLAS pool waits for its threads (13-20 ms at load 5, against 0.05 ms in one
+thread, with the same bits), and a process's first game computes four of them.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import functools
 
 import numpy as np
 from scipy.linalg import expm
+from threadpoolctl import ThreadpoolController
 
 from pegsn.errors import PegsnError
 
@@ -27,6 +31,8 @@ MU_EARTH = 3.986004418e14
 """Earth's gravitational parameter GM [m^3/s^2] (WGS 84)."""
 R_EARTH = 6378137.0
 """Earth's equatorial radius [m] (WGS 84)."""
+
+_BLAS = ThreadpoolController()  # the BLAS libraries loaded with scipy.linalg, whose threads transition limits
 
 
 def mean_motion(altitude_km: float | None) -> float:
@@ -52,7 +58,8 @@ def transition(n: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
     a, b = cw_matrices(n)
     augmented = np.zeros((6, 6))
     augmented[:4, :4], augmented[:4, 4:] = a, b
-    full = expm(augmented * dt)
+    with _BLAS.limit(limits=1, user_api="blas"):
+        full = expm(augmented * dt)
     phi, gamma = full[:4, :4].copy(), full[:4, 4:].copy()
     phi.flags.writeable = gamma.flags.writeable = False
     return phi, gamma
