@@ -39,8 +39,10 @@ from numba import njit
 
 from pegsn.tracking.mcmcda.model import Prior, reachable_ij
 
-BIRTH, DEATH, SPLIT, MERGE, EXTENSION, REDUCTION, UPDATE, SWITCH, EXCHANGE, REPLACE = range(10)
 N_MOVES = 10
+BIRTH, DEATH, SPLIT, MERGE, EXTENSION, REDUCTION, UPDATE, SWITCH, EXCHANGE, REPLACE = range(N_MOVES)
+#: the moves allowed with one track: none takes a pair (merge, switch, exchange)
+ONE_TRACK = (BIRTH, DEATH, SPLIT, EXTENSION, REDUCTION, UPDATE, REPLACE)
 #: the move that undoes each move, by move type
 REVERSE = np.array([DEATH, BIRTH, MERGE, SPLIT, REDUCTION, EXTENSION, UPDATE, SWITCH, EXCHANGE, REPLACE],
                    dtype=np.int64)
@@ -91,8 +93,8 @@ def log_xi(K, move):
     if K == 0:
         return 0.0 if move == BIRTH else _NEG_INF
     if K == 1:
-        return _NEG_INF if move == MERGE or move == SWITCH or move == EXCHANGE else -math.log(7.0)
-    return -math.log(10.0)
+        return _NEG_INF if move == MERGE or move == SWITCH or move == EXCHANGE else -math.log(len(ONE_TRACK))
+    return -math.log(N_MOVES)
 
 
 @njit(cache=True)
@@ -100,8 +102,8 @@ def draw_move(K):
     if K == 0:
         return BIRTH
     if K == 1:
-        return (BIRTH, DEATH, SPLIT, EXTENSION, REDUCTION, UPDATE, REPLACE)[np.random.randint(0, 7)]
-    return np.random.randint(0, 10)
+        return ONE_TRACK[np.random.randint(0, len(ONE_TRACK))]
+    return np.random.randint(0, N_MOVES)
 
 
 # -- growing a track ----------------------------------------------------------------------
