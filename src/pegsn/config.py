@@ -264,7 +264,7 @@ class MCMCDATracking(TrackingConfig):
     d_bar: int | None = Field(None, ge=1, le=60, description=(
         "longest gap between two reports of a track [scans]; default TAC's bound with reports in transit "
         "counted as misses (3 without delay at p_d 0.85, at least 3)"))
-    v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + 4 r / delta")
+    v_bar: float | None = Field(None, gt=0, le=SPEED_MAX, description="neighbourhood speed; default speed_max + sqrt(2) r sqrt(-2 ln 0.001) / delta (a target's reports a scan apart are neighbours with probability 0.999)")
     gamma: float = Field(0.1, gt=0, lt=1, description="stop probability of a growing track")
     p_z: float = Field(0.01, gt=0, lt=1, description="per-scan probability that a track ends")
     birth_rate: float = Field(0.05, gt=0, le=RATE_MAX, description="new targets per scan over the region")

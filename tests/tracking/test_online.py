@@ -122,8 +122,9 @@ def _line(n, gap=None, v=(1.0, 0.5), y0=(10.0, 10.0)):
 
 def test_greedy_seed_places_a_late_report_into_its_tracks_gap():
     """A report arriving after its track was drawn past its scan (the window's warm start holds
-    the track with a gap there) fills the gap; one off the track's path (outside the gate)
-    starts a candidate of its own instead."""
+    the track with a gap there) fills the gap; one off the track's path (within v_bar of its
+    neighbours, outside the gate: squared Mahalanobis distance 15.7 against 13.8) starts a
+    candidate of its own instead."""
     model = model_from_config(CONFIG)
     pos, scans = _line(6, gap=2)
     fixed = -np.ones((1, 6), dtype=np.int64)
@@ -131,7 +132,7 @@ def test_greedy_seed_places_a_late_report_into_its_tracks_gap():
     seed = greedy_seed(model, pos, scans, 6, fixed)
     np.testing.assert_array_equal(seed, [[0, 1, 5, 2, 3, 4]])
     off = pos.copy()
-    off[5] += [4.0, -4.0]
+    off[5] += [4.5, -4.5]
     assert greedy_seed(model, off, scans, 6, fixed).tolist() == fixed.tolist()
 
 
@@ -279,6 +280,26 @@ def test_chain_steps_derived_from_the_window_unless_set():
     assert estimate(harsh).work["tracking.samples"] == pytest.approx(
         window / 10 * window / 10 * estimate(build({"tracking": {"method": "mcmcda", "samples": 1000},
                                                    "network": {"p_de": 0.5}})).work["tracking.samples"], rel=1e-3)
+
+
+def test_v_bar_holds_a_targets_consecutive_reports_at_its_confidence():
+    """The default v_bar: two reports of a still target a scan apart (their noises alone) lie
+    farther apart than v_bar delta in a share 1 - NEIGHBOUR_CONFIDENCE = 0.001 of 400,000 draws
+    (the Rayleigh tail it is derived from), within 4 binomial sigmas (1.6e-4); moving at
+    speed_max, the motion adds speed_max delta. The old default (speed_max + 4 r / delta, one
+    report's four sigmas on one axis) leaves exp(-4) = 1.8% outside, over 300 sigmas off: it fails
+    (shown once, as a planted bug)."""
+    from pegsn.tracking.online import NEIGHBOUR_CONFIDENCE, neighbour_speed
+
+    still = build({"tracking": {"method": "mcmcda"}, "evaders": {"speed_min": 0.0, "speed_max": 0.0},
+                   "sim": {"scan_period_s": 2.0}})
+    v_bar, r, n = neighbour_speed(still), still.r_std, 400_000
+    gaps = np.linalg.norm(np.random.default_rng(7).normal(0.0, r, (n, 2, 2)) @ [1.0, -1.0], axis=1)
+    outside, p = np.mean(gaps > v_bar * 2.0), 1.0 - NEIGHBOUR_CONFIDENCE
+    assert abs(outside - p) < 4 * math.sqrt(p * (1 - p) / n)
+    assert neighbour_speed(CONFIG) == pytest.approx(CONFIG.evaders.speed_max + v_bar * 2.0 / CONFIG.sim.scan_period_s)
+    assert model_from_config(CONFIG).v_bar == neighbour_speed(CONFIG)
+    assert model_from_config(build({"tracking": {"method": "mcmcda", "v_bar": 3.0}})).v_bar == 3.0
 
 
 def test_d_bar_is_tacs_bound_with_reports_in_transit_counted_as_misses():

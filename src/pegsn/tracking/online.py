@@ -75,6 +75,8 @@ D_BAR_MIN, D_BAR_MAX = 3, 10
 #: the chain's steps per window where ``tracking.samples`` is unset, up to a window of
 #: ``SAMPLES_WINDOW`` scans (:func:`chain_samples`)
 SAMPLES, SAMPLES_WINDOW = 1000, 10
+#: the share of a target's consecutive reports within the default v_bar of each other (:func:`neighbour_speed`)
+NEIGHBOUR_CONFIDENCE = 0.999
 #: the longest window, derived or set (``tracking.lag`` <= 59), and the ages of a delay law it reads
 WINDOW_MAX = 60
 AGES = WINDOW_MAX + 1
@@ -148,6 +150,23 @@ def window_and_lag(config: Config, arrival: np.ndarray | None = None) -> tuple[i
     return window, window - 1
 
 
+def neighbour_speed(config: Config) -> float:
+    """``tracking.v_bar``, derived where unset: two reports of one target ``d`` scans apart lie within
+    ``d v_bar delta`` of each other with probability at least :data:`NEIGHBOUR_CONFIDENCE` = p.
+
+    They differ by the target's motion, at most ``d delta speed_max``, and by the difference of
+    their two measurement noises, N(0, 2 r^2 I) in the plane, whose length exceeds ``rho = r
+    sqrt(2) sqrt(-2 ln(1 - p))`` with probability 1 - p (a Rayleigh tail); so ``v_bar =
+    speed_max + rho / delta`` holds at every gap ``d >= 1``. (``4 r / delta``, one report's four
+    sigmas on one axis, left 1.8% of a target's consecutive reports farther apart than v_bar: each
+    cut its track in two, or held one of its reports as a false alarm.)"""
+    tr = config.tracking
+    if tr.v_bar is not None:
+        return tr.v_bar
+    rho = config.r_std * math.sqrt(2.0) * math.sqrt(-2.0 * math.log1p(-NEIGHBOUR_CONFIDENCE))
+    return config.evaders.speed_max + rho / config.sim.scan_period_s
+
+
 def chain_samples(config: Config, window: int) -> int:
     """``tracking.samples``, derived where unset: :data:`SAMPLES` for a window of up to
     :data:`SAMPLES_WINDOW` scans, growing as the square of a longer one's length. A window made
@@ -167,13 +186,10 @@ def model_from_config(config: Config, arrival: np.ndarray | None = None) -> MCMC
     lambda_b = tracking.birth_rate / area; lambda_0 = tracking.initial_targets / area, by default
     birth_rate / p_z: the data begin in the middle of the model's own process of births (lambda_b a
     scan) and ends (p_z a scan), whose stationary mean is lambda_b / p_z; v0 =
-    tracking.v0_std (default
-    evaders.speed_max); v_bar (default) = evaders.speed_max + 4 r_std / scan period, so that two
-    reports of one target a scan apart are neighbours despite the measurement noise.
+    tracking.v0_std (default evaders.speed_max); v_bar :func:`neighbour_speed`.
     """
     tr, period = config.tracking, config.sim.scan_period_s
     area = config.region.area
-    v_bar = tr.v_bar if tr.v_bar is not None else config.evaders.speed_max + 4 * config.r_std / period
     v0 = tr.v0_std if tr.v0_std is not None else max(config.evaders.speed_max, 0.1)
     clutter = tr.false_alarm_rate if tr.false_alarm_rate is not None else config.network.false_alarm_rate
     return MCMCDAModel(
@@ -186,7 +202,7 @@ def model_from_config(config: Config, arrival: np.ndarray | None = None) -> MCMC
         birth_density=tr.birth_rate / area,
         initial_density=(tr.initial_targets if tr.initial_targets is not None else tr.birth_rate / tr.p_z) / area,
         false_alarm_density=max(clutter, 1e-3) / area,
-        v_bar=v_bar,
+        v_bar=neighbour_speed(config),
         d_bar=gap_limit(config, arrival),
         gamma=tr.gamma,
     )
