@@ -17,12 +17,12 @@ fitted power law t ~ n^k between successive sizes.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import platform
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 from bench_time_to_capture import median_time, scenario  # this folder: run as a script
 from scipy.optimize import linear_sum_assignment
 
@@ -56,10 +56,11 @@ def bench(kind: str, n: int, rng: np.random.Generator) -> dict[str, float]:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 2000, 5000])
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--sizes", type=at_least(1), nargs="+", default=[1000, 2000, 5000], metavar="N",
+                         help="matrix sizes n (n x n; default 1000 2000 5000)")
+    args = command.parse_args(argv)
     rng = np.random.default_rng(2005)
     rows = [bench(kind, n, rng) for kind in ("time_to_capture", "iid") for n in args.sizes]
     for kind in ("time_to_capture", "iid"):

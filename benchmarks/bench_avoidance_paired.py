@@ -10,10 +10,11 @@ by seed (penalty points and time to capture all, bootstrap intervals).
 Run: ``PYTHONPATH=OLD/src python benchmarks/bench_avoidance_paired.py rows game 200 > old.json``, the
 same in this tree, then ``python benchmarks/bench_avoidance_paired.py pair old.json new.json``.
 """
+import argparse
 import json
-import sys
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 BOOTSTRAP = 4000
 EPSILON = 1.0  # pursuers.safe_distance's default [m]
@@ -64,8 +65,38 @@ def pair(old: dict, new: dict) -> dict:
     return out
 
 
-if __name__ == "__main__":
-    if sys.argv[1] == "rows":
-        print(json.dumps(rows(sys.argv[2], int(sys.argv[3]))))
+def tree_rows(path: str) -> dict:
+    """An argparse type: a file of ``rows``'s output."""
+    try:
+        with open(path) as file:
+            tree = json.load(file)
+    except OSError as error:
+        raise argparse.ArgumentTypeError(f"cannot read {path} ({error.strerror})") from None
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{path} is not JSON") from None
+    if not (isinstance(tree, dict) and {"none", "both"} <= tree.keys()):
+        raise argparse.ArgumentTypeError(f"{path} is not the output of `rows` (modes none and both)")
+    return tree
+
+
+def main(argv: list[str] | None = None) -> None:
+    from pegsn.experiments.avoidance import SCENARIOS
+
+    command = parser(__doc__, __file__)
+    commands = command.add_subparsers(dest="command", required=True, metavar="{rows,pair}",
+                                      parser_class=type(command))
+    played = commands.add_parser("rows", help="play a scenario in this tree")
+    played.add_argument("name", choices=SCENARIOS, help="the scenario")
+    played.add_argument("seeds", type=at_least(1), help="seeds 0..SEEDS-1")
+    paired = commands.add_parser("pair", help="pair two trees' rows")
+    paired.add_argument("old", type=tree_rows, metavar="OLD.json")
+    paired.add_argument("new", type=tree_rows, metavar="NEW.json")
+    args = command.parse_args(argv)
+    if args.command == "rows":
+        print(json.dumps(rows(args.name, args.seeds)))
     else:
-        print(json.dumps(pair(*(json.load(open(path)) for path in sys.argv[2:4])), indent=1))
+        print(json.dumps(pair(args.old, args.new), indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import platform
 import numpy as np
+from _args import parser
 from bench_time_to_capture import median_time  # the same timing helper (this script's folder is on sys.path)
 
 from pegsn import registry
@@ -22,7 +23,8 @@ from pegsn.control import make_controller
 U_MAX, DT, N = 0.5, 0.1, 1000
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser(__doc__, __file__).parse_args(argv)
     rng = np.random.default_rng(2005)
     e, v = rng.uniform(-50, 50, (N, 2)), rng.uniform(-1, 1, (N, 2))
     baseline = median_time(lambda: np.clip(-e - v, -U_MAX, U_MAX), repeats=51)

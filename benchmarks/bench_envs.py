@@ -21,12 +21,10 @@ from __future__ import annotations
 
 import json
 import platform
-import sys
 import time
 
-import numpy as np
+from _args import at_least, parser, require  # the script's folder is on sys.path
 
-STEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
 ROUNDS = 10
 FIVE = dict(evaders__count=5, pursuers__count=5)
 LIGHT = dict(FIVE, tracking__method="gnn", planning__method="none", following__method="none")
@@ -59,7 +57,12 @@ class Stepper:
             self.steps += steps
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("steps", type=at_least(ROUNDS), nargs="?", default=2000, metavar="STEPS",
+                         help=f"steps per environment, in {ROUNDS} rounds (default 2000)")
+    steps = command.parse_args(argv).steps
+    require(command, "mpe2", "MPE2, the speed anchor")
     from mpe2 import simple_tag_v4
 
     from pegsn.envs import gym_env, parallel_env
@@ -75,10 +78,10 @@ def main() -> None:
         stepper.run(20, timed=False)  # warm-up: first calls, caches
     for _ in range(ROUNDS):  # interleaved, so that the machine's load falls on all alike
         for stepper in steppers.values():
-            stepper.run(STEPS // ROUNDS)
+            stepper.run(steps // ROUNDS)
     rates = {name: stepper.steps / stepper.seconds for name, stepper in steppers.items()}
     base = rates["mpe2_simple_tag_v4"]
-    print(json.dumps({"benchmark": "envs", "steps": STEPS, "machine": platform.machine(),
+    print(json.dumps({"benchmark": "envs", "steps": steps, "machine": platform.machine(),
                       "steps_per_s": rates, "ratio_to_mpe2": {k: v / base for k, v in rates.items()}}, indent=2))
 
 

@@ -11,11 +11,11 @@ Fig. 4 out of :class:`pegsn.sim.Game` (issue 13):
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments.fig4 import Draws, Scenario, simulate
 
@@ -24,10 +24,10 @@ def one_seed(draws: Draws, i: int) -> Draws:
     return Draws(draws.heading[i:i + 1], draws.accel[i:i + 1], draws.noise[i:i + 1])
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=40)
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--seeds", type=at_least(1), default=40, help="seeds S (default 40)")
+    args = command.parse_args(argv)
     scenario = Scenario()
     draws = Draws.sample(0, args.seeds, scenario)
     out = {"seeds": args.seeds}

@@ -19,6 +19,7 @@ import json
 import platform
 
 import numpy as np
+from _args import parser
 from bench_time_to_capture import median_time  # the script's folder is on sys.path
 
 from pegsn import config as configuration
@@ -104,7 +105,8 @@ def bench_orca(rng: np.random.Generator, n: int = 100) -> dict | None:
     return {"agents": n, "step_s": seconds, "per_agent_s": seconds / n}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser(__doc__, __file__).parse_args(argv)
     rng = np.random.default_rng(0)
     rows = [bench_follower(n, rng) for n in (10, 100, 500)]
     ipopt, orca = bench_ipopt(rng), bench_orca(rng)

@@ -13,7 +13,6 @@ over ``--repeats`` rounds; ``identical`` says whether every acceleration is bit-
 
 from __future__ import annotations
 
-import argparse
 import copy
 import json
 import os
@@ -21,7 +20,8 @@ import sys
 import time
 
 import numpy as np
-from bench_scale import module_at, scaled  # the script's folder is on sys.path
+from _args import at_least, parser, revision  # the script's folder is on sys.path
+from bench_scale import module_at, scaled
 
 from pegsn import config as configuration
 from pegsn.sim.game import Game
@@ -63,14 +63,16 @@ def replay(follower, calls) -> tuple[float, np.ndarray]:
     return time.perf_counter() - start, np.concatenate(out)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--baseline", default="main", help="git revision of the follower to compare with")
-    parser.add_argument("--n", type=int, default=50)
-    parser.add_argument("--seconds", type=float, default=20.0)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--baseline", type=revision, default="main",
+                         help="git revision of the follower to compare with (default main)")
+    command.add_argument("--n", type=at_least(1), default=50, help="N of the N v N game (default 50)")
+    command.add_argument("--seconds", type=at_least(0.1, float), default=20.0,
+                         help="simulated seconds of the game (default 20)")
+    command.add_argument("--seed", type=at_least(0), default=0)
+    command.add_argument("--repeats", type=at_least(1), default=3, help="rounds per follower (default 3)")
+    args = command.parse_args(argv)
     follower, calls = record(args.n, args.seconds, args.seed)
     followers = {"this": follower, "baseline": baseline_follower(args.baseline, follower)}
     replay(followers["this"], calls[:2]), replay(followers["baseline"], calls[:2])  # compiled kernels warm

@@ -14,11 +14,11 @@ then a summary per size: the crossover is the smallest node count whose tracking
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
-from bench_scale import play  # the script's folder is on sys.path
+from _args import at_least, parser  # the script's folder is on sys.path
+from bench_scale import play
 
 METHODS = ("mcmcda", "mcmcda-hierarchical")
 
@@ -38,12 +38,14 @@ def pair(n: int, seed: int, seconds: float) -> dict:
             "captured": {m: g["captured"] for m, g in games.items()}, "evaders": flat["evaders"]}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="*", default=[50, 100, 200])
-    parser.add_argument("--seeds", type=int, default=1)
-    parser.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per game")
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--sizes", type=at_least(1), nargs="*", default=[50, 100, 200], metavar="N",
+                         help="N of the N v N games (default 50 100 200)")
+    command.add_argument("--seeds", type=at_least(1), default=1)
+    command.add_argument("--seconds", type=at_least(0.1, float), default=30.0,
+                         help="simulated seconds per game (default 30)")
+    args = command.parse_args(argv)
     for method in METHODS:  # numba's compile (or cache load) is paid here, not by the first pair
         play(5, 0, [f"tracking.method={method}", "sim.duration_s=3"])
     rows = []

@@ -13,7 +13,6 @@ over the baseline's) and whether the outputs are identical.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -21,6 +20,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from _args import at_least, parser, revision  # the script's folder is on sys.path
 
 SIZES = (5, 20, 100, 500)
 TIMED = """
@@ -60,11 +60,11 @@ def timed_in(tree: Path) -> dict:
     return json.loads(out.splitlines()[-1])
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--versus", metavar="REVISION", help="also time this git revision's, alternating")
-    parser.add_argument("--rounds", type=int, default=5)
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--versus", type=revision, metavar="REVISION", help="also time this git revision's, alternating")
+    command.add_argument("--rounds", type=at_least(1), default=5, help="--versus: processes per tree (default 5)")
+    args = command.parse_args(argv)
     root = Path(__file__).resolve().parent.parent
     if not args.versus:
         print(json.dumps(timed_in(root), indent=1))

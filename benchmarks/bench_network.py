@@ -15,6 +15,7 @@ import platform
 import timeit
 
 import numpy as np
+from _args import parser  # the script's folder is on sys.path
 
 from pegsn.config import build
 from pegsn.network import SensorNetwork
@@ -44,7 +45,8 @@ def bench(n_nodes: int, side: float) -> dict[str, float]:
             "scan_over_baseline": scan / base}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser(__doc__, __file__).parse_args(argv)
     result = {
         "benchmark": "network_scan",
         "targets": TARGETS,

@@ -21,10 +21,10 @@ median time to all. Usage: ``python benchmarks/bench_orca_safety.py [--seeds N] 
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
+from _args import at_least, names, parser, require  # the script's folder is on sys.path
 
 from pegsn.dynamics.double_integrator import DoubleIntegratorSwarm
 from pegsn.experiments.avoidance import SCENARIOS, Scene, play, scenario_config
@@ -82,13 +82,15 @@ def summary(games: list[dict]) -> dict:
             "all_reached": len(times), "time_to_all_median": float(np.median(times)) if times else None}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=20)
-    parser.add_argument("--scenarios", default="swap,cross3,ring")
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--seeds", type=at_least(1), default=20, help="jittered scenes per scenario (default 20)")
+    command.add_argument("--scenarios", type=names(["swap", "cross3", "ring"]), default=["swap", "cross3", "ring"],
+                         help="comma-separated (default swap,cross3,ring)")
+    args = command.parse_args(argv)
+    require(command, "pyrvo", "ORCA, the RVO2 library")
     out = {}
-    for name in args.scenarios.split(","):
+    for name in args.scenarios:
         rows: dict[str, list[dict]] = {}
         for seed in range(args.seeds):
             scene = SCENARIOS[name][0](np.random.default_rng(seed))

@@ -14,11 +14,11 @@ Usage: ``python benchmarks/bench_planner_gap.py [--seeds N]``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments.avoidance import SCENARIOS, scenario_config
 from pegsn.planning import SequentialPlanner, SimultaneousPlanner
@@ -43,10 +43,10 @@ def gap_stats(gaps: list[float]) -> dict[str, float]:
             "max": float(np.max(gaps))}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=50)
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--seeds", type=at_least(1), default=50, help="jittered scenes per scenario (default 50)")
+    args = command.parse_args(argv)
     out = {}
     for name in ("swap", "cross3"):
         gaps = {(versus, metric): [] for versus in ("simultaneous", "unconstrained") for metric in ("rest", "capture")}

@@ -46,7 +46,6 @@ turns; ``identical`` says whether captures, collisions and smallest separations 
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import importlib.util
@@ -61,6 +60,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _args import at_least, check_settings, parser, revision  # the script's folder is on sys.path
 
 from pegsn import config as configuration
 from pegsn.sim import game as this_game
@@ -312,23 +312,24 @@ def exponent(games: list[dict]) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="*", help="N of the N v N games (default 5 10 20 50 100 200); "
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--sizes", type=at_least(1), nargs="*", help="N of the N v N games (default 5 10 20 50 100 200); "
                         "with --versus: play these, layers timed, instead of the default game")
-    parser.add_argument("--seeds", type=int, default=2)
-    parser.add_argument("--safety-sizes", type=int, nargs="*", default=[50, 100])
-    parser.add_argument("--safety-seeds", type=int, default=5)
-    parser.add_argument("--set", action="append", default=[], help="section.key=value for every game")
-    parser.add_argument("--bookkeeping", metavar="REVISION",
+    command.add_argument("--seeds", type=at_least(1), default=2)
+    command.add_argument("--safety-sizes", type=at_least(1), nargs="*", default=[50, 100])
+    command.add_argument("--safety-seeds", type=at_least(1), default=5)
+    command.add_argument("--set", action="append", default=[], help="section.key=value for every game")
+    command.add_argument("--bookkeeping", type=revision, metavar="REVISION",
                         help="time the capture test and separation counter against this git revision's")
-    parser.add_argument("--versus", metavar="REVISION",
+    command.add_argument("--versus", type=revision, metavar="REVISION",
                         help="time whole games (the default game, or --set's) against this git revision's")
-    parser.add_argument("--rounds", type=int, default=5, help="--versus: processes per tree, alternating")
-    parser.add_argument("--games", type=int, default=5, help="--versus: games per process, after a warm-up")
-    parser.add_argument("--cli", action="store_true", help="--versus: time whole `pegsn run --json` processes")
-    parser.add_argument("--out", help="also write the JSON here")
-    args = parser.parse_args()
+    command.add_argument("--rounds", type=at_least(1), default=5, help="--versus: processes per tree, alternating")
+    command.add_argument("--games", type=at_least(1), default=5, help="--versus: games per process, after a warm-up")
+    command.add_argument("--cli", action="store_true", help="--versus: time whole `pegsn run --json` processes")
+    command.add_argument("--out", help="also write the JSON here")
+    args = command.parse_args(argv)
+    check_settings(command, args.set)
     sizes_given = args.sizes is not None
     args.sizes = args.sizes if sizes_given else [5, 10, 20, 50, 100, 200]
     if args.versus:

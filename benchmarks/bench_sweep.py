@@ -34,7 +34,6 @@ blocks of 10, each game's own ``wall_time_s`` summed.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import logging
@@ -47,6 +46,7 @@ from pathlib import Path
 
 import distributed
 import pyarrow.parquet as pq
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments.sweep import SweepSpec, build_sweep, dask_client, default_game, run_sweep
 
@@ -83,12 +83,13 @@ def games_in_worker(sweep) -> dict:
             "load_average": [round(min(loads), 1), round(max(loads), 1)]}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=SEEDS, help="seeds per assignment method")
-    parser.add_argument("--blocks", type=int, default=9, help="blocks the arms take turns on (a multiple of 3)")
-    parser.add_argument("--in-worker", action="store_true", help="only: is a game slower inside a worker?")
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--seeds", type=at_least(1), default=SEEDS, help=f"seeds per assignment method (default {SEEDS})")
+    command.add_argument("--blocks", type=at_least(1), default=9,
+                         help="blocks the arms take turns on (a multiple of 3; default 9)")
+    command.add_argument("--in-worker", action="store_true", help="only: is a game slower inside a worker?")
+    args = command.parse_args(argv)
     logging.getLogger("distributed").setLevel(logging.ERROR)
     sweep = build_sweep(SweepSpec.model_validate(
         {"seeds": args.seeds, "set": GAME, "grid": {"assignment.method": ["greedy", "bottleneck"]}}))

@@ -19,6 +19,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from _args import parser  # the script's folder is on sys.path
 
 from pegsn.control import capture_error, time_to_capture
 
@@ -55,7 +56,8 @@ def bench_time_to_capture(rng: np.random.Generator, n: int = 1000) -> dict[str, 
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser(__doc__, __file__).parse_args(argv)
     rng = np.random.default_rng(2005)
     result = {
         "benchmark": "time_to_capture",

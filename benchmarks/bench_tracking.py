@@ -35,10 +35,10 @@ from __future__ import annotations
 
 import datetime
 import json
-import sys
 import time
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.config import build
 from pegsn.network.base import Reports
@@ -264,9 +264,15 @@ def score(truth, estimates):
     return res
 
 
-def main() -> None:
-    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 20
-    dense_runs = int(sys.argv[2]) if len(sys.argv) > 2 else runs
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("runs", type=at_least(2), nargs="?", default=20, metavar="RUNS",
+                         help="paired runs of the seed scenario (default 20; at least 2, for the standard errors)")
+    command.add_argument("dense_runs", type=at_least(2), nargs="?", metavar="DENSE_RUNS",
+                         help="paired runs of the dense scenario (default RUNS)")
+    args = command.parse_args(argv)
+    runs = args.runs
+    dense_runs = args.dense_runs if args.dense_runs is not None else runs
     report: dict = {"runs": {"seed": runs, "dense": dense_runs}, "scans": SCANS}
     for name, n_runs in (("seed", runs), ("dense", dense_runs)):
         rows: dict[str, list] = {"mcmcda": [], "stonesoup_gnn": [], "stonesoup_jpda": []}

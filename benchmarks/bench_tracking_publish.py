@@ -17,10 +17,10 @@ ratio, and whether the published tracks are identical.
 from __future__ import annotations
 
 import json
-import sys
 import time
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.config import build
 from pegsn.network.base import Reports
@@ -67,9 +67,12 @@ def run(cls, config, batches) -> tuple[list, float, float]:
     return out, spent[0], time.perf_counter() - started
 
 
-def main() -> None:
-    targets = int(sys.argv[1]) if len(sys.argv) > 1 else 50
-    scans = int(sys.argv[2]) if len(sys.argv) > 2 else 30
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("targets", type=at_least(1), nargs="?", default=50, metavar="TARGETS", help="default 50")
+    command.add_argument("scans", type=at_least(1), nargs="?", default=30, metavar="SCANS", help="default 30")
+    args = command.parse_args(argv)
+    targets, scans = args.targets, args.scans
     side, batches = scene(targets, scans, np.random.default_rng(12))
     config = build({"tracking": {"method": "mcmcda", "samples": 200}, "region": {"width": side, "height": side},
                     "network": {"p_d": 0.9, "false_alarm_rate": side * side / 1000}})

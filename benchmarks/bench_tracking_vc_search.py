@@ -15,10 +15,10 @@ prints one JSON object, one entry per (false alarms, samples) with means over th
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments import tracking_f1 as vc
 from pegsn.tracking.mcmcda import run_chain
@@ -57,12 +57,14 @@ def one_case(seed: int, false_alarms: float, samples: int) -> dict[str, float]:
             "unreachable_links": cuts}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("cases", type=int)
-    parser.add_argument("false_alarms", type=float, nargs="+")
-    parser.add_argument("--samples", type=int, nargs="+", default=[50_000, 500_000])
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("cases", type=at_least(1), help="seeded scenes per point")
+    command.add_argument("false_alarms", type=at_least(0, float), nargs="+", metavar="FALSE_ALARMS",
+                         help="false alarms per scan, one point each")
+    command.add_argument("--samples", type=at_least(1), nargs="+", default=[50_000, 500_000],
+                         help="the chain's steps, one point each (default 50000 500000)")
+    args = command.parse_args(argv)
     out = []
     for false_alarms in args.false_alarms:
         for samples in args.samples:

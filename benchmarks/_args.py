@@ -1,0 +1,81 @@
+"""The benchmarks' command lines: ``pegsn``'s parser (a usage mistake is one line naming the argument
+and what it allows, exit status 2, before anything runs) and the argument types they share.
+
+A script builds its parser with :func:`parser` and parses in ``main(argv)``, so that
+``tests/benchmarks`` can call it with any arguments; ``benchmarks/quick.py`` (``make bench``) runs
+every script once at a quick size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import subprocess
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from pegsn.cli import OneLineParser
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def parser(doc: str, script: str) -> OneLineParser:
+    """The parser of the benchmark ``script`` (its ``__file__``), its docstring as the help's text."""
+    return OneLineParser(prog=Path(script).name, description=doc,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def at_least(minimum: float, kind: type = int) -> Callable[[str], float]:
+    """An argparse type: a number of ``kind`` (a whole number by default) of at least ``minimum``."""
+    noun = "whole number" if kind is int else "number"
+
+    def parse(text: str) -> float:
+        try:
+            value = kind(text)
+        except ValueError:
+            value = None
+        if value is None or not value >= minimum:  # NaN too
+            raise argparse.ArgumentTypeError(f"must be a {noun} of at least {minimum:g}, not {text!r}")
+        return value
+    return parse
+
+
+def names(allowed: Iterable[str]) -> Callable[[str], list[str]]:
+    """An argparse type: comma-separated names, each one of ``allowed``."""
+    allowed = list(allowed)
+
+    def parse(text: str) -> list[str]:
+        chosen = text.split(",")
+        wrong = [name for name in chosen if name not in allowed]
+        if wrong:
+            raise argparse.ArgumentTypeError(f"{', '.join(map(repr, wrong))}: allowed are {', '.join(allowed)}")
+        return chosen
+    return parse
+
+
+def revision(text: str) -> str:
+    """An argparse type: a git revision of this repository (the benchmarks that time another tree's code)."""
+    found = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{text}^{{commit}}"], cwd=ROOT,
+                           capture_output=True, text=True)
+    if found.returncode != 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a commit of the git repository at {ROOT}")
+    return text
+
+
+def require(command: argparse.ArgumentParser, module: str, what: str) -> None:
+    """Refuse in one line, exit status 2, a run that needs the optional package ``module`` (``what`` it
+    is) where it is not installed."""
+    if importlib.util.find_spec(module) is None:
+        command.exit(2, f"{command.prog}: needs {what} ({module}, in the bench extra: pip install -e '.[bench]')\n")
+
+
+def check_settings(parser: argparse.ArgumentParser, settings: list[str]) -> None:
+    """Refuse, as a usage mistake, game settings ``section.key=value`` (``--set``, as ``pegsn run`` takes
+    them) that the game's configuration does not take together."""
+    from pegsn import config
+    from pegsn.errors import PegsnError
+
+    try:
+        config.build(overrides=settings, force=True)
+    except PegsnError as error:
+        parser.error(f"argument --set: {error}")
