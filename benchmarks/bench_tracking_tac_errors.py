@@ -54,7 +54,8 @@ SWAP_BINS = (0.0, 1.0, 2.0, 4.0, 8.0, np.inf)
 class Scene:
     """One scene, tracked: reports ``pos`` (N, 2), ``scans`` (N,), ``label`` (N,) (-1 a false
     alarm), the targets' :class:`~pegsn.experiments.tac_online.TargetTruth`, the estimate's
-    ``groups`` (each track's report indices by scan) and the tracker's wall time."""
+    ``groups`` (each track's report indices by scan), the tracker's wall time and the scene's
+    :class:`~pegsn.experiments.tac_online.TacScene` (the tracker's model too)."""
 
     pos: np.ndarray
     scans: np.ndarray
@@ -63,20 +64,21 @@ class Scene:
     truth: tac.TargetTruth
     groups: list[list[int]]
     seconds: float
+    dynamics: tac.TacScene
 
     def true_groups(self) -> list[list[int]]:
         return [np.flatnonzero(self.label == k).tolist() for k in range(self.born)]
 
 
-def tracked_scene(seed: int, samples: int) -> Scene:
+def tracked_scene(seed: int, samples: int, dynamics: tac.TacScene = tac.TacScene()) -> Scene:
     """Scene ``seed`` with its truth (the reports checked equal to ``tac_online.scene``'s), tracked."""
-    pos, scans, label, born, truth = tac.scene_with_truth(tac.scene_rng(seed))
-    same = tac.scene(tac.scene_rng(seed))
+    pos, scans, label, born, truth = tac.scene_with_truth(tac.scene_rng(seed), dynamics)
+    same = tac.scene(tac.scene_rng(seed), dynamics)
     assert born == same[3]
     assert all(np.array_equal(a, b) for a, b in zip((pos, scans, label), same[:3], strict=True))
-    tracker, seconds = tac.track(pos, scans, seed, samples)
+    tracker, seconds = tac.track(pos, scans, seed, samples, dynamics)
     groups = [sorted(uids) for uids in tracker.final_associations().values()]
-    return Scene(pos, scans, label, born, truth, groups, seconds)
+    return Scene(pos, scans, label, born, truth, groups, seconds, dynamics)
 
 
 class Classifier:
@@ -90,7 +92,7 @@ class Classifier:
         self.succ = {p: j for p, j in est}
         self.pred = {j: p for p, j in est}
         self.true_succ = {p: j for p, j in tac.links(self.reports.values())}
-        m = tac.model()
+        m = tac.model(s.dynamics)
         self.v_bar, self.d_bar = m.v_bar, m.d_bar
 
     def false(self, p: int, j: int) -> str:
@@ -205,12 +207,12 @@ def scores(s: Scene, groups: list[list[int]]) -> np.ndarray:
     rows = -np.ones((len(groups), tac.SCANS), dtype=np.int64)
     for i, g in enumerate(groups):
         rows[i, s.scans[g]] = g
-    return track_scores(tac.model(), s.pos, s.scans, tac.SCANS, rows)
+    return track_scores(tac.model(s.dynamics), s.pos, s.scans, tac.SCANS, rows)
 
 
 def scene_scores(s: Scene) -> dict:
     """Part 2 of the module docstring."""
-    m = tac.model()
+    m = tac.model(s.dynamics)
     true = [g for g in s.true_groups() if len(g) >= 2]
     reachable = [piece for g in true for piece in _valid_pieces(m, s.pos, s.scans, g, len(s.scans))]
     est = [g for g in s.groups if len(g) >= 2]

@@ -4,6 +4,8 @@ import numpy as np
 
 from pegsn.experiments import tac_online as tac
 
+DEFAULT = tac.TacScene()
+
 
 def test_the_scene_has_the_examples_rates():
     """Over 5 scenes (500 scans): births 3.8 per scan (Poisson: sd of the mean 0.04, so within 0.2
@@ -19,9 +21,9 @@ def test_the_scene_has_the_examples_rates():
             if len(t) >= 2:  # its life spans its first to its last detection, both counted out
                 seen += len(t) - 2
                 alive += t.max() - t.min() - 1
-        assert np.all((pos >= -5 * tac.R_STD) & (pos <= tac.SIZE + 5 * tac.R_STD))
+        assert np.all((pos >= -5 * DEFAULT.r_std) & (pos <= tac.SIZE + 5 * DEFAULT.r_std))
         assert np.all(np.diff(scans) >= 0)
-    assert abs(np.mean(births) - tac.BIRTHS) < 0.2
+    assert abs(np.mean(births) - DEFAULT.births) < 0.2
     assert abs(np.mean(alarms) - tac.FALSE_ALARMS) < 0.6
     assert abs(seen / alive - tac.P_D) < 0.02
 
@@ -31,10 +33,10 @@ def test_links_are_consecutive_reports_of_a_group():
 
 
 def test_the_scenes_truth_holds_its_reports_and_how_each_target_ended():
-    """``scene_with_truth`` gives ``scene``'s reports; each target report lies within 5 R_STD of its
+    """``scene_with_truth`` gives ``scene``'s reports; each target report lies within 5 r of its
     target's state at its scan (a state is finite exactly from the target's birth to its last
     scan); ``data_end`` is the targets alive at the last scan; and of the steps that stayed in the
-    region, a share P_Z = 0.05 ended by chance (over 5 scenes about 30,000 steps: sd 0.0013, so
+    region, a share p_z = 0.05 ended by chance (over 5 scenes about 30,000 steps: sd 0.0013, so
     within 0.0065 is 5 sd; labelling the two causes the other way round misses by 0.03)."""
     ended_by_chance, steps_inside = 0, 0
     for seed in range(5):
@@ -44,7 +46,7 @@ def test_the_scenes_truth_holds_its_reports_and_how_each_target_ended():
         assert born == born2 and truth.states.shape == (born, tac.SCANS, 4)
         seen = label >= 0
         err = pos[seen] - truth.states[label[seen], scans[seen], :2]
-        assert np.all(np.abs(err) < 5 * tac.R_STD)
+        assert np.all(np.abs(err) < 5 * DEFAULT.r_std)
         alive = np.isfinite(truth.states[..., 0])
         first = alive.argmax(axis=1)
         assert np.array_equal(alive.sum(axis=1), truth.last - first + 1)
@@ -52,4 +54,4 @@ def test_the_scenes_truth_holds_its_reports_and_how_each_target_ended():
         steps = truth.last - first + (truth.end != "data_end")  # the moves judged within the data
         ended_by_chance += np.sum(truth.end == "p_z")
         steps_inside += steps.sum() - np.sum(truth.end == "region")
-    assert abs(ended_by_chance / steps_inside - tac.P_Z) < 0.0065
+    assert abs(ended_by_chance / steps_inside - DEFAULT.p_z) < 0.0065
