@@ -37,6 +37,7 @@ per-seed GOSPA (``per_seed``) so that two runs (code before and after a change) 
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -45,9 +46,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
+from _args import at_least, names, parser  # noqa: E402
 from bench_tracking import run_stonesoup, run_stonesoup_mfa  # noqa: E402
 
 from pegsn.config import build  # noqa: E402
+from pegsn.errors import PegsnError  # noqa: E402
 from pegsn.network.base import Reports  # noqa: E402
 from pegsn.tracking import MCMCDATracker, kalman  # noqa: E402
 from pegsn.tracking.cli_track import track_reports  # noqa: E402
@@ -165,20 +168,34 @@ def interval(values) -> dict[str, float]:
     return {"mean": float(values.mean()), "lo": float(values.mean() - half), "hi": float(values.mean() + half)}
 
 
-def main() -> None:
-    args = sys.argv[1:]
-    only = [name for name in TRACKERS if name != "known_association"]
-    if "--only" in args:
-        at = args.index("--only")
-        only = args[at + 1].split(",")
-        args = args[:at] + args[at + 2:]
-    while "--set" in args:
-        at = args.index("--set")
-        key, value = args[at + 1].removeprefix("tracking.").split("=")
-        TRACKING[key] = int(value) if value.lstrip("-").isdigit() else float(value)  # integer keys stay integers
-        args = args[:at] + args[at + 2:]
-    seeds = int(args[0]) if args else 20
-    delays = [float(d) for d in args[1:]] or [0.0, 1.0, 2.0, 4.0]
+def tracking_setting(text: str) -> tuple[str, int | float]:
+    """An argparse type: ``[tracking.]KEY=NUMBER`` (integer keys stay integers)."""
+    key, equals, value = text.removeprefix("tracking.").partition("=")
+    try:
+        number = int(value) if value.lstrip("-").isdigit() else float(value)
+    except ValueError:
+        number = None
+    if not key or not equals or number is None:
+        raise argparse.ArgumentTypeError(f"expected tracking.KEY=NUMBER, not {text!r}")
+    return key, number
+
+
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("seeds", type=at_least(1), nargs="?", default=20, metavar="SEEDS", help="default 20")
+    command.add_argument("delays", type=at_least(0, float), nargs="*", default=[0.0, 1.0, 2.0, 4.0], metavar="DELAY",
+                         help="mean delays [scans] (default 0 1 2 4)")
+    command.add_argument("--only", type=names(TRACKERS), default=[name for name in TRACKERS if name != "known_association"],
+                         metavar="NAME,...", help=f"of {', '.join(TRACKERS)} (default all but known_association)")
+    command.add_argument("--set", type=tracking_setting, action="append", default=[], metavar="tracking.KEY=NUMBER",
+                         help="one of MCMCDA's keys, for pegsn's trackers (repeatable)")
+    args = command.parse_intermixed_args(argv)
+    TRACKING.update(args.set)
+    try:
+        config()
+    except PegsnError as error:
+        command.error(f"argument --set: {error}")
+    seeds, delays, only = args.seeds, args.delays, args.only
     report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39", "tracking": TRACKING}
     runs: dict[tuple, tuple[dict, float]] = {}  # (tracker, seed, delay or None if on time) -> (score, seconds)
     for delay in delays:

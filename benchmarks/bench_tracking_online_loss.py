@@ -21,7 +21,8 @@ on each target's own arrived reports) is split into terms, and the online excess
 Per-scan means over the scans and seeds, so the parts of each term add up to its excess
 (``online_minus_bound``); ``no_track_scans`` gives the median and last scan of those misses.
 
-Run: ``nice python benchmarks/bench_tracking_online_loss.py SEEDS DELAY``; prints one JSON object.
+Run: ``nice python benchmarks/bench_tracking_online_loss.py [SEEDS] [DELAY]``; prints one JSON object. The
+README's rows use ``20 2`` and ``20 1``; the defaults, 3 seeds at mean delay 2, are a quick look.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
+from _args import at_least, parser  # noqa: E402
 from bench_tracking_delay import SCANS, TERMS, arrival, config, known_association, scene  # noqa: E402
 
 from pegsn.tracking import MCMCDATracker  # noqa: E402
@@ -100,8 +102,13 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list) -> None:
             out["pairs_" + key[13:]] += 1
 
 
-def main() -> None:
-    seeds, delay = int(sys.argv[1]), float(sys.argv[2])
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("seeds", type=at_least(1), nargs="?", default=3, metavar="SEEDS", help="default 3")
+    command.add_argument("delay", type=at_least(0, float), nargs="?", default=2.0, metavar="DELAY",
+                         help="mean delay [scans] (default 2)")
+    args = command.parse_args(argv)
+    seeds, delay = args.seeds, args.delay
     out, when = defaultdict(float), []
     for seed in range(seeds):
         one_seed(seed, delay, out, when)
