@@ -1,0 +1,104 @@
+"""How F1 on TAC's online example depends on the target dynamics we had to choose.
+
+The paper's region, 100 scans, 380 targets expected, p_d 0.7, 30 false alarms a scan and window
+14 stay; the dynamics (:class:`~pegsn.experiments.tac_online.TacScene`), which the paper's
+available text does not give, vary one value at a time around ours (r 0.5 m, q 0.1, initial
+velocity std 1 m/s per axis, p_z 0.05), by factors of 2 (p_z also 0.01, the author's MATLAB
+code's), the tracker always on the scene's own model. ``matlab_demo`` is a scene after the
+author's later MATLAB code (``gen_trajectory``, Oh 2010, not the paper) at the values of its demo
+on the same 100 m region (vmin 1, vmax 5 m/s): every target starts at 3 m/s, the middle of
+[1, 5], in a uniform direction; Q = R = (3 / 10)^2 per axis; its life is exponential with a mean
+of 100 scans (p_z 0.01, also its tracker's); it ends when its speed leaves [1, 5] m/s; births
+over the whole region (the code's central sub-square has side min(1, 3 m/s x 100 scans / 100 m)
+= the region). Not taken from that code: its fixed number of targets with uniform birth times
+(ours: 3.8 a scan, Poisson), and its minimum track length, which rejects every target shorter
+(30 of 50 scans in the demo; the paper's example's value is unknown).
+
+Per setting, over the seeds: F1 (:func:`~pegsn.experiments.tac_online.run`'s) mean and per seed,
+whether the mean reaches the published 0.91, the tracker's seconds a scene (and as a ratio to
+``ours`` in the same run: ``ours`` always runs, first), and from
+``bench_tracking_tac_errors.py``'s scores of the whole scene as one window under eq. (9): the
+MAP's log posterior less the truth's (> 0: eq. (9) prefers the MAP's errors to the truth), the
+true tracks scoring below 0 (eq. (9) prefers their reports as false alarms) and the targets born.
+
+Run: ``nice python benchmarks/bench_tracking_tac_scene.py [SEED ...] [--samples N] [--only NAME,...]``
+(quick defaults: seed 0, 4,000 steps a window; the README's row: ``0 1 2 --samples 40000``, about
+15 s a scene); one JSON line a setting.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+
+from bench_tracking_tac_errors import at_least, scene_scores, tracked_scene  # this folder: run as a script
+from pegsn.cli import OneLineParser
+from pegsn.experiments import tac_online as tac
+from pegsn.experiments.tracking_f1 import f1
+
+OURS = tac.TacScene()
+SETTINGS: dict[str, tac.TacScene] = {
+    "ours": OURS,
+    "r_std=0.25": replace(OURS, r_std=0.25), "r_std=1": replace(OURS, r_std=1.0),
+    "q_std=0.05": replace(OURS, q_std=0.05), "q_std=0.2": replace(OURS, q_std=0.2),
+    "speed_std=0.5": replace(OURS, speed_std=0.5), "speed_std=2": replace(OURS, speed_std=2.0),
+    "p_z=0.01": replace(OURS, p_z=0.01), "p_z=0.02": replace(OURS, p_z=0.02), "p_z=0.1": replace(OURS, p_z=0.1),
+    "matlab_demo": replace(OURS, p_z=0.01, q_std=0.3, r_std=0.3, speed=3.0, speed_range=(1.0, 5.0)),
+}
+PUBLISHED_F1 = 0.91
+
+
+def measure(dynamics: tac.TacScene, seed: int, samples: int) -> dict:
+    """One scene of ``dynamics``, tracked: F1, the tracker's seconds and eq. (9)'s verdicts."""
+    s = tracked_scene(seed, samples, dynamics)
+    scored = scene_scores(s)
+    return {"f1": f1(tac.links(s.groups), tac.links(s.true_groups())), "seconds": s.seconds,
+            "map_minus_truth": scored["map_minus_truth"], "true_tracks_below_0": scored["true_tracks_below_0"],
+            "targets": s.born}
+
+
+def setting(name: str, seeds: list[int], samples: int) -> dict:
+    """The JSON line of setting ``name`` (the module docstring), less its time against ours."""
+    runs = [measure(SETTINGS[name], seed, samples) for seed in seeds]
+    f1s, seconds = [r["f1"] for r in runs], [r["seconds"] for r in runs]
+    return {"setting": name, "dynamics": asdict(SETTINGS[name]), "seeds": seeds, "samples": samples,
+            "f1": round(float(np.mean(f1s)), 4), "f1_seeds": [round(x, 4) for x in f1s],
+            "f1_at_least_0.91": bool(np.mean(f1s) >= PUBLISHED_F1),
+            "seconds": round(float(np.mean(seconds)), 2), "seconds_seeds": [round(x, 2) for x in seconds],
+            **{key: [r[key] for r in runs] for key in ("map_minus_truth", "true_tracks_below_0", "targets")}}
+
+
+def settings_list(text: str) -> list[str]:
+    """An argparse type: comma-separated names of ``SETTINGS``."""
+    chosen = text.split(",")
+    wrong = [name for name in chosen if name not in SETTINGS]
+    if wrong:
+        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, wrong))}: allowed are {', '.join(SETTINGS)}")
+    return chosen
+
+
+def main(argv: list[str]) -> int:
+    parser = OneLineParser(prog=Path(__file__).name, description=__doc__,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("seeds", type=at_least(0), nargs="*", default=[0], metavar="SEED",
+                        help="scene seeds, tac_online's (default 0)")
+    parser.add_argument("--samples", type=at_least(1), default=4000,
+                        help=f"the chain's steps a window (default 4000; tac_online's is {tac.SAMPLES})")
+    parser.add_argument("--only", type=settings_list, default=list(SETTINGS), metavar="NAME,...",
+                        help=f"the settings besides ours, from: {', '.join(SETTINGS)} (default all)")
+    args = parser.parse_args(argv)
+    ours_seconds = None
+    for name in ["ours"] + [n for n in dict.fromkeys(args.only) if n != "ours"]:
+        line = setting(name, args.seeds, args.samples)
+        ours_seconds = ours_seconds or line["seconds"]
+        print(json.dumps({**line, "seconds_vs_ours": round(line["seconds"] / ours_seconds, 2)}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
