@@ -28,16 +28,14 @@ Run: ``nice python benchmarks/bench_tracking_tac_scene.py [SEED ...] [--samples 
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from dataclasses import asdict, replace
-from pathlib import Path
 
 import numpy as np
 
-from bench_tracking_tac_errors import at_least, scene_scores, tracked_scene  # this folder: run as a script
-from pegsn.cli import OneLineParser
+from _args import at_least, names, parser  # this folder: run as a script
+from bench_tracking_tac_errors import scene_scores, tracked_scene
 from pegsn.experiments import tac_online as tac
 from pegsn.experiments.tracking_f1 import f1
 
@@ -73,25 +71,15 @@ def setting(name: str, seeds: list[int], samples: int) -> dict:
             **{key: [r[key] for r in runs] for key in ("map_minus_truth", "true_tracks_below_0", "targets")}}
 
 
-def settings_list(text: str) -> list[str]:
-    """An argparse type: comma-separated names of ``SETTINGS``."""
-    chosen = text.split(",")
-    wrong = [name for name in chosen if name not in SETTINGS]
-    if wrong:
-        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, wrong))}: allowed are {', '.join(SETTINGS)}")
-    return chosen
-
-
 def main(argv: list[str]) -> int:
-    parser = OneLineParser(prog=Path(__file__).name, description=__doc__,
-                           formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("seeds", type=at_least(0), nargs="*", default=[0], metavar="SEED",
-                        help="scene seeds, tac_online's (default 0)")
-    parser.add_argument("--samples", type=at_least(1), default=4000,
-                        help=f"the chain's steps a window (default 4000; tac_online's is {tac.SAMPLES})")
-    parser.add_argument("--only", type=settings_list, default=list(SETTINGS), metavar="NAME,...",
-                        help=f"the settings besides ours, from: {', '.join(SETTINGS)} (default all)")
-    args = parser.parse_args(argv)
+    command = parser(__doc__, __file__)
+    command.add_argument("seeds", type=at_least(0), nargs="*", default=[0], metavar="SEED",
+                         help="scene seeds, tac_online's (default 0)")
+    command.add_argument("--samples", type=at_least(1), default=4000,
+                         help=f"the chain's steps a window (default 4000; tac_online's is {tac.SAMPLES})")
+    command.add_argument("--only", type=names(SETTINGS), default=list(SETTINGS), metavar="NAME,...",
+                         help=f"the settings besides ours, from: {', '.join(SETTINGS)} (default all)")
+    args = command.parse_args(argv)
     ours_seconds = None
     for name in ["ours"] + [n for n in dict.fromkeys(args.only) if n != "ours"]:
         line = setting(name, args.seeds, args.samples)

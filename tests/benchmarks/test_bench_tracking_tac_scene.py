@@ -1,5 +1,5 @@
 """``benchmarks/bench_tracking_tac_scene.py``: its command line and its settings (each test fails
-against a mutant: the script on argparse's own parser, which prints a usage line too; a setting
+against a mutant: the script on argparse's own parser instead of ``_args.parser``, which prints a usage line too; a setting
 that changes a second value)."""
 
 import runpy
@@ -13,7 +13,7 @@ BENCH = Path(__file__).parents[2] / "benchmarks" / "bench_tracking_tac_scene.py"
 
 @pytest.fixture
 def bench(monkeypatch):
-    monkeypatch.syspath_prepend(str(BENCH.parent))  # it imports bench_tracking_tac_errors, as a script does
+    monkeypatch.syspath_prepend(str(BENCH.parent))  # it imports _args and bench_tracking_tac_errors, as a script does
     return runpy.run_path(str(BENCH))
 
 
