@@ -26,13 +26,12 @@ held there by the search (the chain does not find an association eq. (9) scores 
    eq. (9) scores higher than the same track without them. The MAP scoring above the truth, with
    these, says eq. (9) decides those errors, not the search.
 
-Run: ``nice python benchmarks/bench_tracking_tac_errors.py SEED [SEED ...] [--samples N]``;
+Run: ``nice python benchmarks/bench_tracking_tac_errors.py [SEED ...] [--samples N]`` (seed 0 if none);
 one JSON line a seed (about 20 s each).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from collections import Counter
@@ -40,6 +39,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments import tac_online as tac
 from pegsn.experiments.tracking_f1 import f1
@@ -245,26 +245,13 @@ def measure(seed: int, samples: int) -> dict:
             **link_errors(s), **scene_scores(s)}
 
 
-def at_least(minimum: int) -> Callable[[str], int]:
-    """An argparse type: a whole number of at least ``minimum``."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = minimum - 1
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be a whole number of at least {minimum}, not {text!r}")
-        return value
-    return parse
-
-
 def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("seeds", type=at_least(0), nargs="+", metavar="SEED",
-                        help="scene seeds (tac_online's)")
-    parser.add_argument("--samples", type=at_least(1), default=tac.SAMPLES,
-                        help=f"the chain's steps a window (default {tac.SAMPLES})")
-    args = parser.parse_args(argv)
+    command = parser(__doc__, __file__)
+    command.add_argument("seeds", type=at_least(0), nargs="*", default=[0], metavar="SEED",
+                         help="scene seeds (tac_online's; default 0)")
+    command.add_argument("--samples", type=at_least(1), default=tac.SAMPLES,
+                         help=f"the chain's steps a window (default {tac.SAMPLES})")
+    args = command.parse_args(argv)
     for s in args.seeds:
         print(json.dumps(measure(s, args.samples)), flush=True)
     return 0

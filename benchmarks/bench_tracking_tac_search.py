@@ -20,17 +20,18 @@ both in tracks but in two of them (``split``) or in one with another report betw
 (``interrupted``); estimated links ``false_`` with a false alarm, between two targets, or
 between one target's reports a report apart (``skip``).
 
-Run: ``nice python benchmarks/bench_tracking_tac_search.py SEED SAMPLES [--oracle | --hybrid]``; one JSON object.
+Run: ``nice python benchmarks/bench_tracking_tac_search.py [SEED [SAMPLES]] [--oracle | --hybrid]`` (default seed 0
+at the tracker's own steps, ``tac_online.SAMPLES``); one JSON object.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from collections import Counter
 
 import numpy as np
+from _args import at_least, parser  # the script's folder is on sys.path
 
 from pegsn.experiments import tac_online
 from pegsn.tracking import online
@@ -68,14 +69,15 @@ def truth_rows(model, pos, scans, T, uid, prior, label, assoc):
 
 
 def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("seed", type=int)
-    parser.add_argument("samples", type=int, help="chain steps per window")
-    start = parser.add_mutually_exclusive_group()  # they start the chains differently: at most one
+    command = parser(__doc__, __file__)
+    command.add_argument("seed", type=at_least(0), nargs="?", default=0, help="the scene's seed (default 0)")
+    command.add_argument("samples", type=at_least(1), nargs="?", default=tac_online.SAMPLES,
+                         help=f"chain steps per window (default {tac_online.SAMPLES})")
+    start = command.add_mutually_exclusive_group()  # they start the chains differently: at most one
     start.add_argument("--oracle", action="store_true", help="every window's chain starts from the truth")
     start.add_argument("--hybrid", action="store_true",
                        help="every window keeps the better of the tracker's chain and the truth's")
-    args = parser.parse_args(argv)
+    args = command.parse_args(argv)
     seed, samples, oracle, hybrid = args.seed, args.samples, args.oracle, args.hybrid
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x7AC]))
     pos_all, scans_all, label, born = tac_online.scene(rng)
