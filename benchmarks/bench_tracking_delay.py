@@ -121,23 +121,28 @@ def known_association(reports: Reports, label: np.ndarray) -> list[np.ndarray]:
     predicted to the scan. No association error, no false or late track: what is left is the
     cost of the delays alone."""
     model, out = MCMCDATracker.from_config(config()).model, []
-    start = np.diag([model.r_std**2] * 2 + [model.v0_std**2] * 2)
     for k in range(SCANS):
         est = []
         for target in range(TARGETS):
             js = np.flatnonzero((label == target) & (reports.t_arrival <= k + 1e-9))
-            js = js[np.argsort(reports.t_sensed[js], kind="stable")]
-            if len(js) < 2:
-                continue
-            x, P, t = np.r_[reports.position[js[0]], 0.0, 0.0], start, reports.t_sensed[js[0]]
-            for j in js[1:]:
-                for _ in range(round(reports.t_sensed[j] - t)):
-                    x, P = kalman.predict(x, P, 1.0, model.q_std)
-                x, P, *_ = kalman.update(x, P, reports.position[j], model.r_std)
-                t = reports.t_sensed[j]
-            est.append(x[:2] + (k - t) * x[2:])
+            if len(js) >= 2:
+                est.append(filtered(model, reports, js, k))
         out.append(np.array(est).reshape(-1, 2))
     return out
+
+
+def filtered(model, reports: Reports, js: np.ndarray, k: int) -> np.ndarray:
+    """(2,) the tracker's Kalman filter (its model and start) along the reports ``js``, in the order
+    they were sensed, predicted to scan ``k``: the position the tracker would publish from them."""
+    js = js[np.argsort(reports.t_sensed[js], kind="stable")]
+    x, t = np.r_[reports.position[js[0]], 0.0, 0.0], reports.t_sensed[js[0]]
+    P = np.diag([model.r_std**2] * 2 + [model.v0_std**2] * 2)
+    for j in js[1:]:
+        for _ in range(round(reports.t_sensed[j] - t)):
+            x, P = kalman.predict(x, P, 1.0, model.q_std)
+        x, P, *_ = kalman.update(x, P, reports.position[j], model.r_std)
+        t = reports.t_sensed[j]
+    return x[:2] + (k - t) * x[2:]
 
 
 def stonesoup(kind: str, reports: Reports) -> list[np.ndarray]:

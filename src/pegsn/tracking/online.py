@@ -344,6 +344,22 @@ def anchor_uid(track_id: int) -> int:
     return -1 - track_id
 
 
+def with_anchors(uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, continuing: dict[int, SettledTrack],
+                 first: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, Prior, int]:
+    """The window as its chain sees it: its reports, then one anchor per ``continuing`` track (its
+    :func:`anchor_uid`, position and scan), on the window's scan axis extended back by ``depth``
+    scans to the oldest anchor (``first`` is the window's first absolute scan). Returns (uid, scans,
+    pos, the :class:`Prior` of the anchors, depth)."""
+    ids = sorted(continuing)
+    depth = max((first - continuing[i].scan for i in ids), default=0)  # the scans before the window in view
+    pos = np.vstack([pos.reshape(-1, 2), np.array([continuing[i].x[:2] for i in ids]).reshape(-1, 2)])
+    scans = np.r_[scans + depth, [continuing[i].scan - first + depth for i in ids]].astype(np.int64)
+    uid = np.r_[uid, [anchor_uid(i) for i in ids]].astype(np.int64)
+    prior = make_prior(len(uid) - len(ids), np.array([continuing[i].x for i in ids]),
+                       np.array([continuing[i].P for i in ids]))
+    return uid, scans, pos, prior, depth
+
+
 def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np.ndarray, n_scans: int,
                  previous: list[np.ndarray], samples: int, rng: np.random.Generator, *,
                  gate: float, arrived: np.ndarray | None = None,
@@ -359,15 +375,8 @@ def solve_window(model: MCMCDAModel, uid: np.ndarray, scans: np.ndarray, pos: np
     (:meth:`MCMCDAModel.birth_terms`); returns the MAP tracks as uid arrays in scan order, a
     track led by an anchor with its :func:`anchor_uid` first, and each track's
     :func:`newest_log_odds` ((K,) array; None with ``newest_odds`` off, which skips them)."""
-    continuing = continuing or {}
-    ids = sorted(continuing)
-    depth = max((first - continuing[i].scan for i in ids), default=0)  # the scans before the window in view
+    uid, scans, pos, prior, depth = with_anchors(uid, scans, pos, continuing or {}, first)
     T = n_scans + depth
-    pos = np.vstack([pos.reshape(-1, 2), np.array([continuing[i].x[:2] for i in ids]).reshape(-1, 2)])
-    scans = np.r_[scans + depth, [continuing[i].scan - first + depth for i in ids]].astype(np.int64)
-    uid = np.r_[uid, [anchor_uid(i) for i in ids]].astype(np.int64)
-    prior = make_prior(len(uid) - len(ids), np.array([continuing[i].x for i in ids]),
-                       np.array([continuing[i].P for i in ids]))
     index = {int(u): k for k, u in enumerate(uid)}
     fixed = []
     for track in previous:
