@@ -50,7 +50,7 @@ MODULES: dict[str, tuple[list[str], list[str], list[str]]] = {
                         ["tests/network/test_sensing.py", "tests/network/test_fusion.py"], []),
     "capture rule": (["src/pegsn/sim/game.py"], GAME_TESTS,
                      ["pegsn.sim.game.x*captures_at*", "pegsn.sim.game.x*SafetyCounter*"]),
-    "tracking.mcmcda": (["src/pegsn/tracking/mcmcda/*"], ["tests/tracking/test_mcmcda.py"], []),
+    "tracking.mcmcda": (["src/pegsn/tracking/mcmcda/*"], ["tests/tracking/mcmcda"], []),
 }
 
 
