@@ -9,6 +9,7 @@ import itertools
 
 import numpy as np
 import pytest
+# the windows MERGE_WINDOWS names are looked up in this module's globals (HEAD only there)
 from mcmcda_enumeration import (CONTINUING, CONTINUING_CROSSING, CONTINUING_EXTEND, CONTINUING_SPLIT,
                                 CROSSING, EXTEND, HEAD, LEAST, PAIR_MODEL, SMALL, SPLIT_MERGE, STAGGERED,
                                 THREE_LANES, _component, _hypotheses, _rows, _stationarity, _valid)

@@ -4,26 +4,24 @@ is planted in. mutmut does not mutate the numba kernels (decorated functions), s
 by hand: ``PEGSN_MUTANTS=1 pytest tests/tracking/mcmcda -k mutant`` copies the package, plants each
 bug in its copy and runs its test there.
 
-Power, shown by mutants: the track switch's reverse without its move-type probability (the
-defect of issue 12) and the merge's reverse with ``log(n - 2)`` for ``log(n - 3)``; the merge
-window holds tracks of 4, 5 and 6 reports so that the merge's reverse depends on the track's
-length. Both fail (run of 2026-12-16, 198 s
-for the two, most of it compiling). The birth's reverse over ``ntr + 1`` tracks fails the
-birth-death pair test too (p = 6e-162 over 20,794 chains; 953 s at load 21, past the suite's
-300 s per test, which the mutant's inner run also has). The extension's reverse over
-``n2 + 1 - lo`` cuts (a factor of 2 for a track grown to three reports) passes at 20 counts a
-cell (p = 0.23 over 2,467 chains): with a min(1, ratio) acceptance the error changes only
-extensions that are sometimes rejected, uphill ones such as (0, 1) -> (0, 1, 3), whose cell
-holds 0.8% of the posterior. At 200 counts a cell (24,666 chains, 2.5 s) it fails with
-p = 1.2e-12 (z = -6.2 in that cell) while the honest chain gives p = 0.82. The two single-scan
-moves (exchange, replacement) have their own windows, also with a continuing track; the
-exchange's reverse doubled (``+ log 2``), the replacement's reverse over one candidate more, and
-a chain that ignores the search power ``beta`` (its test: split and merge at beta = 2 against
-the exact pi^2) each fail (run of 2026-12-16, 241 s for the three at load 4.5). The replacement
-also changes a track's start (a report before its first, its first replaced or dropped): on the
-``HEAD`` window (a track without its target's first two reports) a replacement that never drops
-a track's first report fails (p below 1e-300 over 18,500 chains; the honest chain 0.041 at the
-test's seed, 0.90, 0.88 and 0.36 at seeds 8-10).
+Power, shown by mutants: the track switch's reverse without its move-type probability (the defect
+of issue 12) and the merge's reverse with ``log(n - 2)`` for ``log(n - 3)``; the merge window holds
+tracks of 4, 5 and 6 reports so that the merge's reverse depends on the track's length. Both fail
+(run of 2026-12-16, 198 s for the two, most of it compiling). The birth's reverse over ``ntr + 1``
+tracks fails the birth-death pair test too (p = 6e-162 over 20,794 chains; 953 s at load 21, past
+the suite's 300 s per test, which the mutant's inner run also has). The extension's reverse over
+``n2 + 1 - lo`` cuts (a factor of 2 for a track grown to three reports) passes at 20 counts a cell
+(p = 0.23 over 2,467 chains): with a min(1, ratio) acceptance the error changes only extensions
+that are sometimes rejected, uphill ones such as (0, 1) -> (0, 1, 3), whose cell holds 0.8% of the
+posterior. At 200 counts a cell (24,666 chains, 2.5 s) it fails with p = 1.2e-12 (z = -6.2 in that
+cell) while the honest chain gives p = 0.82. The two single-scan moves (exchange, replacement) have
+their own windows, also with a continuing track; the exchange's reverse doubled (``+ log 2``), the
+replacement's reverse over one candidate more, and a chain that ignores the search power ``beta``
+(its test: split and merge at beta = 2 against the exact pi^2) each fail (run of 2026-12-16, 241 s
+for the three at load 4.5). The replacement also changes a track's start (a report before its
+first, its first replaced or dropped): on the ``HEAD`` window (a track without its target's first
+two reports) a replacement that never drops a track's first report fails (p below 1e-300 over
+18,500 chains; the honest chain 0.041 at the test's seed, 0.90, 0.88 and 0.36 at seeds 8-10).
 
 The partner counts: the switch and the exchange draw a track a, then its partner b among the
 n_a tracks it can exchange with, and count both routes to the new pair, 1 / n_a + 1 / n_b. A
