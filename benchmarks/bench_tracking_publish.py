@@ -25,16 +25,16 @@ from _args import at_least, parser  # the script's folder is on sys.path
 from pegsn.config import build
 from pegsn.network.base import Reports
 from pegsn.tracking import MCMCDATracker, kalman
-from pegsn.tracking.online import fold
+from pegsn.tracking.online import FoldChain
 
 
 class RefoldingTracker(MCMCDATracker):
-    """The baseline: every window report folded anew at every scan."""
+    """The baseline: every window report folded anew at every scan (a fresh chain each time, which
+    the tracker's chain also holds for the mixture over a track's newest report)."""
 
     def _fold_window(self, track_id, before, uids, scans, pos):
-        for s, y in zip(scans.tolist(), pos, strict=True):
-            before = fold(self.model, before, s, y)
-        return before
+        self._folds[track_id] = FoldChain(before)
+        return super()._fold_window(track_id, before, uids, scans, pos)
 
 
 def scene(targets: int, scans: int, rng: np.random.Generator) -> tuple[float, list[Reports]]:
