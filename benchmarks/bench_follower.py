@@ -83,7 +83,7 @@ def bench_ipopt(rng: np.random.Generator) -> dict | None:
         cost += 0.5 * f.r_input * (x[2 * a] ** 2 + x[2 * a + 1] ** 2)
         for o in others:
             cost += f.potential_gain / ((px[a] - o[0] - steps[a] * o[2]) ** 2 + (py[a] - o[1] - steps[a] * o[3]) ** 2)
-    solver = ca.nlpsol("mpc", "ipopt", {"x": x, "f": cost}, {"ipopt.print_level": 0, "print_time": 0})
+    solver = ca.nlpsol("mpc", "ipopt", {"x": x, "f": cost}, {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0})
     seconds = median_time(lambda: solver(x0=np.zeros(2 * T), lbx=-u_max, ubx=u_max), repeats=20)
     return {"pursuers": 1, "per_pursuer_s": seconds, "neighbours": len(others)}
 
