@@ -21,9 +21,11 @@ run: $(VENV)/.installed
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
+# Every benchmark once at a quick size, each printing its JSON (benchmarks/quick.py lists the sizes; a few
+# minutes on 2 cores); the README's tables give the full command behind each figure.
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
-	for script in benchmarks/bench_*.py; do $(BIN)/python $$script; done
+	$(BIN)/python benchmarks/quick.py
 
 # The documentation site (mkdocs-material, mkdocstrings), warnings as errors; written to site/.
 docs: $(VENV)/.installed

@@ -69,7 +69,7 @@ def require(command: argparse.ArgumentParser, module: str, what: str) -> None:
         command.exit(2, f"{command.prog}: needs {what} ({module}, in the bench extra: pip install -e '.[bench]')\n")
 
 
-def check_settings(parser: argparse.ArgumentParser, settings: list[str]) -> None:
+def check_settings(command: argparse.ArgumentParser, settings: list[str]) -> None:
     """Refuse, as a usage mistake, game settings ``section.key=value`` (``--set``, as ``pegsn run`` takes
     them) that the game's configuration does not take together."""
     from pegsn import config
@@ -78,4 +78,4 @@ def check_settings(parser: argparse.ArgumentParser, settings: list[str]) -> None
     try:
         config.build(overrides=settings, force=True)
     except PegsnError as error:
-        parser.error(f"argument --set: {error}")
+        command.error(f"argument --set: {error}")

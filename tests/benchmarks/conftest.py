@@ -3,13 +3,13 @@ them (their folder first on ``sys.path``), and their command lines parsed withou
 
 import argparse
 import importlib
+import re
 import runpy
 from pathlib import Path
 
 import pytest
 
 BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
-SCRIPTS = sorted(path.name for path in BENCHMARKS.glob("bench_*.py")) + ["quick.py"]
 
 
 class Parsed(Exception):
@@ -48,7 +48,7 @@ def parse_only(monkeypatch, script):
 @pytest.fixture
 def refusal(script, capsys):
     """``refusal(NAME, ARGV)``: the one line ``benchmarks/NAME`` prints refusing ``ARGV``, having checked that
-    it exits with status 2, that the line is all it prints and that it names the script."""
+    it exits with status 2, that the line is all it prints and that it begins with the script's name."""
     def refuse(name: str, argv: list[str]) -> str:
         main = script(name)["main"]
         capsys.readouterr()
@@ -56,6 +56,6 @@ def refusal(script, capsys):
             main(argv)
         out, err = capsys.readouterr()
         assert exit_.value.code == 2 and out == "", (exit_.value.code, out)
-        assert len(err.splitlines()) == 1 and err.startswith(f"{name}: "), err
+        assert len(err.splitlines()) == 1 and re.match(rf"{re.escape(name)}( \w+)?: ", err), err  # or its subcommand
         return err.rstrip("\n")
     return refuse

@@ -1,0 +1,61 @@
+"""``benchmarks/_args.py``: every benchmark refuses a usage mistake in one line naming the argument and
+what it allows, with exit status 2 and no traceback, before it measures anything.
+
+Each test fails against a mutant: a script on argparse's own parser (a usage line, then the error),
+one that reads ``sys.argv`` by hand (a traceback), or one whose type or check is gone (it runs)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
+SCRIPTS = sorted(path.name for path in BENCHMARKS.glob("bench_*.py")) + ["quick.py"]
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_every_script_refuses_an_argument_it_does_not_take(refusal, name):
+    assert refusal(name, ["--no-such-option"]).endswith(" (see --help)")
+
+
+@pytest.mark.parametrize("name, argv, message", [
+    ("bench_game_trackers.py", ["harsh", "1"], "argument seeds: must be a whole number of at least 2, not '1'"),
+    ("bench_game_trackers.py", ["hard"], "argument case: invalid choice: 'hard' (choose from 'harsh', 'default')"),
+    ("bench_avoidance_paired.py", [], "the following arguments are required: {rows,pair}"),
+    ("bench_avoidance_paired.py", ["rows", "swap", "many"], "argument seeds: must be a whole number of at least 1"),
+    ("bench_avoidance_paired.py", ["pair", "no-such.json", "new.json"], "argument OLD.json: cannot read no-such.json"),
+    ("bench_tracking_online_loss.py", ["3", "-1"], "argument DELAY: must be a number of at least 0, not '-1'"),
+    ("bench_tracking_delay.py", ["2", "--only", "gnn"], "argument --only: 'gnn': allowed are mcmcda_offline,"),
+    ("bench_tracking_delay.py", ["2", "--set", "samples"], "argument --set: expected tracking.KEY=NUMBER, not 'samples'"),
+    ("bench_tracking_delay.py", ["2", "--set", "tracking.sample=9"], "argument --set: tracking.sample: unknown key"),
+    ("bench_tracking.py", ["1"], "argument RUNS: must be a whole number of at least 2, not '1'"),
+    ("bench_tracking_vc_search.py", ["2"], "the following arguments are required: FALSE_ALARMS"),
+    ("bench_tracking_tac_errors.py", ["0", "--samples", "0"], "argument --samples: must be a whole number of at least 1"),
+    ("bench_envs.py", ["5"], "argument STEPS: must be a whole number of at least 10, not '5'"),
+    ("bench_hierarchical.py", ["--seconds", "nan"], "argument --seconds: must be a number of at least 0.1, not 'nan'"),
+    ("bench_orca_safety.py", ["--scenarios", "swap,game"], "argument --scenarios: 'game': allowed are swap, cross3, ring"),
+    ("bench_scale.py", ["--versus", "no-such-revision"], "argument --versus: 'no-such-revision' is not a commit"),
+    ("bench_scale.py", ["--set", "network.p_d=2"], "argument --set: network.p_d: "),
+    ("quick.py", ["scale,nowhere"], "argument NAME: 'nowhere': allowed are assignment, avoidance_paired,"),
+])
+def test_a_bad_value_is_refused_naming_its_argument(refusal, name, argv, message):
+    assert message in refusal(name, argv)
+
+
+def test_a_missing_optional_package_is_named_in_one_line(refusal, monkeypatch):
+    """``bench_orca_safety.py`` without pyrvo (the bench extra) says so instead of an ImportError."""
+    monkeypatch.setitem(sys.modules, "pyrvo", None)  # not installed, as find_spec sees it
+    assert refusal("bench_orca_safety.py", ["--seeds", "1"]).endswith(
+        ": needs ORCA, the RVO2 library (pyrvo, in the bench extra: pip install -e '.[bench]')")
+
+
+def test_a_script_run_as_a_script_refuses_in_one_line_without_a_traceback():
+    """As ``make bench`` and the README run them: a fresh process, the script's folder on ``sys.path``."""
+    env = {**os.environ, "PYTHONPATH": str(BENCHMARKS.parent / "src")}
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "bench_game_trackers.py"), "harsh", "forty"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr == ("bench_game_trackers.py: argument seeds: must be a whole number of at least 2, "
+                           "not 'forty' (see --help)\n")
