@@ -325,3 +325,17 @@ def _stationarity(model, pos, scans, start, moves, seed=7, steps=STEPS, arrived=
     expected = prob * n
     chi2 = ((counts - expected) ** 2 / expected).sum()
     return stats.chi2.sf(chi2, len(hyps) - 1), len(hyps), n, expected.min()
+
+
+def assert_keeps_posterior(name, model, window, moves, arrived=None, min_cells=8):
+    """The test of the module docstring on one case: the chain of ``moves`` on ``window``
+    ((pos, scans, start), with continuing tracks (pos, scans, start, prior)) keeps the exact
+    posterior (chi-square p above 1e-3) over at least ``min_cells`` hypotheses, every cell
+    expecting at least 20 counts (:data:`LEAST` where a case needs more); ``arrived`` the share of
+    each scan's reports arrived (None: every report)."""
+    pos, scans, start, *prior = window
+    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, prior=prior[0] if prior else None,
+                                             arrived=None if arrived is None else np.array(arrived),
+                                             least=LEAST.get(name, 20))
+    assert cells >= min_cells and least >= 20, (name, cells, n)
+    assert p_value > 1e-3, (name, p_value, cells, n)

@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from mcmcda_enumeration import LEAST, PAIR_MODEL, SMALL, SPLIT_MERGE, _stationarity
+from mcmcda_enumeration import PAIR_MODEL, SMALL, SPLIT_MERGE, assert_keeps_posterior
 
 from pegsn.tracking.mcmcda import MERGE, SPLIT, MCMCDAModel, log_posterior, run_chain
 from pegsn.tracking.mcmcda.moves import N_MOVES
@@ -20,11 +20,8 @@ PAIRS = {
 
 @pytest.mark.parametrize("pair", PAIRS)
 def test_each_move_pair_keeps_the_exact_posterior(pair):
-    """See the module docstring; every cell expects at least 20 counts (:data:`LEAST`), no pooling."""
-    model, (pos, scans, start), moves = PAIRS[pair]
-    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, least=LEAST.get(pair, 20))
-    assert cells >= 11 and least >= 20
-    assert p_value > 1e-3, (pair, p_value, cells, n)
+    """See the module docstring (:func:`assert_keeps_posterior`); no pooling."""
+    assert_keeps_posterior(pair, *PAIRS[pair], min_cells=11)
 
 
 #: the window's last scans still partly in transit (share of their reports arrived)
@@ -35,10 +32,7 @@ INCOMPLETE = {"all-incomplete": (PAIR_MODEL, SMALL, tuple(range(N_MOVES)), [1.0,
 @pytest.mark.parametrize("case", INCOMPLETE)
 def test_the_chain_keeps_the_posterior_with_scans_in_transit(case):
     """The test above on eq. (9) with the late-report terms (:meth:`MCMCDAModel.late_terms`)."""
-    model, (pos, scans, start), moves, arrived = INCOMPLETE[case]
-    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, arrived=np.array(arrived))
-    assert cells >= 15 and least >= 20
-    assert p_value > 1e-3, (case, p_value, cells, n)
+    assert_keeps_posterior(case, *INCOMPLETE[case], min_cells=15)
 
 
 def test_same_seed_same_result_and_valid_map():

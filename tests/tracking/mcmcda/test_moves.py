@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 # the windows MERGE_WINDOWS names are looked up in this module's globals (HEAD only there)
 from mcmcda_enumeration import (CONTINUING, CONTINUING_CROSSING, CONTINUING_EXTEND, CONTINUING_SPLIT,
-                                CROSSING, EXTEND, HEAD, LEAST, PAIR_MODEL, SMALL, SPLIT_MERGE, STAGGERED,
-                                THREE_LANES, _component, _hypotheses, _rows, _stationarity, _valid)
+                                CROSSING, EXTEND, HEAD, PAIR_MODEL, SMALL, SPLIT_MERGE, STAGGERED, THREE_LANES,
+                                _component, _hypotheses, _rows, _valid, assert_keeps_posterior)
 
 from pegsn.tracking.mcmcda import (BIRTH, DEATH, EXCHANGE, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE,
                                    make_prior, reachable)
@@ -31,11 +31,8 @@ PAIRS = {
 
 @pytest.mark.parametrize("pair", PAIRS)
 def test_each_move_pair_keeps_the_exact_posterior(pair):
-    """See the module docstring; every cell expects at least 20 counts (:data:`LEAST`), no pooling."""
-    model, (pos, scans, start), moves = PAIRS[pair]
-    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, least=LEAST.get(pair, 20))
-    assert cells >= 11 and least >= 20
-    assert p_value > 1e-3, (pair, p_value, cells, n)
+    """See the module docstring (:func:`assert_keeps_posterior`); no pooling."""
+    assert_keeps_posterior(pair, *PAIRS[pair], min_cells=11)
 
 
 PRIOR_CASES = {"all-continuing": (PAIR_MODEL, CONTINUING, tuple(range(N_MOVES)), None),
@@ -50,11 +47,7 @@ PRIOR_CASES = {"all-continuing": (PAIR_MODEL, CONTINUING, tuple(range(N_MOVES)),
 def test_the_chain_keeps_the_posterior_with_continuing_tracks(case):
     """The stationarity test with tracks entering the window from before it (their anchors'
     rules: never freed, always first, alone a valid track), also with scans in transit."""
-    model, (pos, scans, start, prior), moves, arrived = PRIOR_CASES[case]
-    p_value, cells, n, least = _stationarity(model, pos, scans, start, moves, prior=prior,
-                                             arrived=None if arrived is None else np.array(arrived))
-    assert cells >= 8 and least >= 20, (cells, n)
-    assert p_value > 1e-3, (case, p_value, cells, n)
+    assert_keeps_posterior(case, *PRIOR_CASES[case])
 
 
 def _kernel_window(pos, scans, prior=None):
