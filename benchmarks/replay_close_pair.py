@@ -15,11 +15,11 @@ the smallest separation.
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
-from bench_scale import scaled  # the script's folder is on sys.path
+from _args import at_least, check_settings, parser  # the script's folder is on sys.path
+from bench_scale import scaled
 
 from pegsn import config as configuration
 from pegsn.following.mpc import clear_ahead, has_plan
@@ -103,13 +103,15 @@ def moments(log: dict, search, before: float, dt: float) -> tuple[list[dict], di
                   "clearance": search.clearance}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=50)
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--before", type=float, default=4.0, help="seconds before the closest approach")
-    parser.add_argument("--set", action="append", default=[], help="section.key=value")
-    args = parser.parse_args()
+def main(argv: list[str] | None = None) -> None:
+    command = parser(__doc__, __file__)
+    command.add_argument("--n", type=at_least(2), default=50, help="N of the N v N game (default 50)")
+    command.add_argument("--seed", type=at_least(0), default=1, help="default 1")
+    command.add_argument("--before", type=at_least(0, float), default=4.0,
+                         help="seconds before the closest approach (default 4)")
+    command.add_argument("--set", action="append", default=[], help="section.key=value")
+    args = command.parse_args(argv)
+    check_settings(command, args.set)
     config = configuration.load(overrides=scaled(args.n, args.set), seed=args.seed, force=True)
     game = Game(config)
     log = instrument(game)

@@ -17,7 +17,6 @@ to everyone else's work while the test and its load compete as equals:
 
 from __future__ import annotations
 
-import argparse
 import json
 import multiprocessing
 import os
@@ -25,6 +24,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+from _args import at_least, parser  # the script's folder is on sys.path
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST = ("tests/experiments/test_sweep.py::"
@@ -62,10 +63,11 @@ def run_once() -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=20)
-    parser.add_argument("--busy", type=int, default=os.cpu_count() or 1, help="burner processes (default: one per CPU)")
-    args = parser.parse_args(argv)
+    command = parser(__doc__, __file__)
+    command.add_argument("--runs", type=at_least(1), default=20, help="default 20")
+    command.add_argument("--busy", type=at_least(0), default=os.cpu_count() or 1,
+                         help="burner processes (default: one per CPU)")
+    args = command.parse_args(argv)
     stop = multiprocessing.Event()
     burners = [multiprocessing.Process(target=burn, args=(stop,), daemon=True) for _ in range(args.busy)]
     for burner in burners:

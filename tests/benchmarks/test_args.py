@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 BENCHMARKS = Path(__file__).parents[2] / "benchmarks"
-SCRIPTS = sorted(path.name for path in BENCHMARKS.glob("bench_*.py")) + ["quick.py"]
+SCRIPTS = sorted(path.name for path in BENCHMARKS.glob("*.py") if not path.name.startswith("_"))
 
 
 @pytest.mark.parametrize("name", SCRIPTS)
@@ -38,6 +38,8 @@ def test_every_script_refuses_an_argument_it_does_not_take(refusal, name):
     ("bench_orca_safety.py", ["--scenarios", "swap,game"], "argument --scenarios: 'game': allowed are swap, cross3, ring"),
     ("bench_scale.py", ["--versus", "no-such-revision"], "argument --versus: 'no-such-revision' is not a commit"),
     ("bench_scale.py", ["--set", "network.p_d=2"], "argument --set: network.p_d: "),
+    ("replay_close_pair.py", ["--n", "1"], "argument --n: must be a whole number of at least 2, not '1'"),
+    ("soak_worker_death.py", ["--runs", "0"], "argument --runs: must be a whole number of at least 1, not '0'"),
     ("quick.py", ["scale,nowhere"], "argument NAME: 'nowhere': allowed are assignment, avoidance_paired,"),
 ])
 def test_a_bad_value_is_refused_naming_its_argument(refusal, name, argv, message):
