@@ -5,7 +5,7 @@ Each ``bench_*.py`` of this folder runs in a process of its own, in name order, 
 benchmark runs and give a first look; they are not the README's measurements, whose tables give
 each one's full command in their last column (those defaults are kept as they are). Standard error
 names each benchmark before it runs and gives its wall time after; one that fails does not stop
-the others, and the exit status is 1 if any failed. About 6 minutes on 2 cores at a load of 3-5,
+the others, and the exit status is 1 if any failed. About 6 minutes on 2 cores at a load of 3-6,
 niced, with numba's cache warm (a fresh clone compiles the kernels first, in a minute or two).
 
     .venv/bin/python benchmarks/quick.py [NAME ...]   (names without bench_ and .py: only those)
@@ -24,6 +24,7 @@ HERE = Path(__file__).resolve().parent
 QUICK: dict[str, list[str]] = {  # where the defaults are long (most: the README's rows) or an argument is needed
     "bench_assignment.py": ["--sizes", "200", "1000"],  # default 1000 2000 5000
     "bench_avoidance_paired.py": ["rows", "swap", "2"],  # `pair` compares two trees' rows
+    "bench_envs.py": ["500"],  # default 2,000 steps of each environment, about 30 s
     "bench_follower_game.py": ["--baseline", "HEAD", "--n", "10", "--seconds", "5", "--repeats", "1"],
     "bench_hierarchical.py": ["--sizes", "10", "--seconds", "10"],  # default 50 100 200, 30 s each
     "bench_orca_safety.py": ["--seeds", "2"],  # default 20
