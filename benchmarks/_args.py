@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import math
 import subprocess
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -25,17 +26,20 @@ def parser(doc: str, script: str) -> OneLineParser:
                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
-def at_least(minimum: float, kind: type = int) -> Callable[[str], float]:
-    """An argparse type: a number of ``kind`` (a whole number by default) of at least ``minimum``."""
-    noun = "whole number" if kind is int else "number"
+def at_least(minimum: float, kind: type = int, at_most: tuple[float, str] | None = None) -> Callable[[str], float]:
+    """An argparse type: a number of ``kind`` (a whole number by default; a float must be finite) of at
+    least ``minimum`` and, given ``at_most`` (the bound, why), at most its bound."""
+    noun = "whole number" if kind is int else "finite number"
+    allowed = f"{minimum:g}" if at_most is None else f"{minimum:g} and at most {at_most[0]:g} ({at_most[1]})"
+    maximum = math.inf if at_most is None else at_most[0]
 
     def parse(text: str) -> float:
         try:
             value = kind(text)
         except ValueError:
             value = None
-        if value is None or not value >= minimum:  # NaN too
-            raise argparse.ArgumentTypeError(f"must be a {noun} of at least {minimum:g}, not {text!r}")
+        if value is None or not minimum <= value <= maximum or value == math.inf:  # NaN too
+            raise argparse.ArgumentTypeError(f"must be a {noun} of at least {allowed}, not {text!r}")
         return value
     return parse
 

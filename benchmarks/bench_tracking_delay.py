@@ -58,6 +58,8 @@ from pegsn.tracking.metrics import gospa  # noqa: E402
 
 SCANS, SIZE, P_D, CLUTTER, TARGETS, Q_SCENE = 40, 100.0, 0.85, 6.0, 8, 0.05
 TERMS = ("distance", "localisation", "missed", "false")
+MEAN_DELAY = at_least(0, float, at_most=(SCANS, "the scene's length in scans: past it most reports arrive after "
+                                                 "the scene ends"))  # the argparse type of a mean delay
 ON_TIME = ("stonesoup_gnn", "stonesoup_jpda", "stonesoup_mfa")  # handed the reports on time: the same at every delay
 
 
@@ -188,7 +190,7 @@ def tracking_setting(text: str) -> tuple[str, int | float]:
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
     command.add_argument("seeds", type=at_least(1), nargs="?", default=20, metavar="SEEDS", help="default 20")
-    command.add_argument("delays", type=at_least(0, float), nargs="*", default=[0.0, 1.0, 2.0, 4.0], metavar="DELAY",
+    command.add_argument("delays", type=MEAN_DELAY, nargs="*", default=[0.0, 1.0, 2.0, 4.0], metavar="DELAY",
                          help="mean delays [scans] (default 0 1 2 4)")
     command.add_argument("--only", type=names(TRACKERS), default=[name for name in TRACKERS if name != "known_association"],
                          metavar="NAME,...", help=f"of {', '.join(TRACKERS)} (default all but known_association)")

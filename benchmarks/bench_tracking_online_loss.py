@@ -50,7 +50,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _args import at_least, parser  # noqa: E402
-from bench_tracking_delay import (SCANS, TERMS, TRACKING, arrival, config, filtered, known_association, scene,  # noqa: E402
+from bench_tracking_delay import (MEAN_DELAY, SCANS, TERMS, TRACKING, arrival, config, filtered, known_association, scene,  # noqa: E402
                                   tracking_setting)
 
 from pegsn.tracking import MCMCDATracker  # noqa: E402
@@ -202,7 +202,7 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list, odds: list) 
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
     command.add_argument("seeds", type=at_least(1), nargs="?", default=3, metavar="SEEDS", help="default 3")
-    command.add_argument("delay", type=at_least(0, float), nargs="?", default=2.0, metavar="DELAY",
+    command.add_argument("delay", type=MEAN_DELAY, nargs="?", default=2.0, metavar="DELAY",
                          help="mean delay [scans] (default 2)")
     command.add_argument("--set", type=tracking_setting, action="append", default=[], metavar="tracking.KEY=NUMBER",
                          help="one of MCMCDA's keys (repeatable), as bench_tracking_delay.py's")
