@@ -91,8 +91,10 @@ def scene(rng: np.random.Generator, mean_delay: float):
 TRACKING: dict = {"accel_noise_std": Q_SCENE}  # tracking keys: the scene's q, and those set with --set
 
 
-def config():
-    return build({"network": {"p_d": P_D, "false_alarm_rate": CLUTTER}, "tracking": {"method": "mcmcda", **TRACKING},
+def config(tracking: dict | None = None):
+    """The scene's configuration, with the tracking keys ``tracking`` (default :data:`TRACKING`)."""
+    tracking = TRACKING if tracking is None else tracking
+    return build({"network": {"p_d": P_D, "false_alarm_rate": CLUTTER}, "tracking": {"method": "mcmcda", **tracking},
                   "region": {"width": SIZE, "height": SIZE}})
 
 
@@ -187,6 +189,17 @@ def tracking_setting(text: str) -> tuple[str, int | float]:
     return key, number
 
 
+def set_tracking(command: argparse.ArgumentParser, settings: list[tuple[str, int | float]]) -> None:
+    """``--set``'s tracking keys (:func:`tracking_setting`'s pairs) into :data:`TRACKING`, refused as a usage
+    mistake where the configuration does not take them (this script's and ``bench_tracking_online_loss.py``'s)."""
+    chosen = {**TRACKING, **dict(settings)}
+    try:
+        config(chosen)
+    except PegsnError as error:
+        command.error(f"argument --set: {error}")
+    TRACKING.update(chosen)
+
+
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
     command.add_argument("seeds", type=at_least(1), nargs="?", default=20, metavar="SEEDS", help="default 20")
@@ -197,11 +210,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--set", type=tracking_setting, action="append", default=[], metavar="tracking.KEY=NUMBER",
                          help="one of MCMCDA's keys, for pegsn's trackers (repeatable)")
     args = command.parse_intermixed_args(argv)
-    TRACKING.update(args.set)
-    try:
-        config()
-    except PegsnError as error:
-        command.error(f"argument --set: {error}")
+    set_tracking(command, args.set)
     seeds, delays, only = args.seeds, args.delays, args.only
     report: dict = {"seeds": seeds, "scans": SCANS, "gospa": "c=10, p=1, alpha=2, scans 5..39", "tracking": TRACKING}
     runs: dict[tuple, tuple[dict, float]] = {}  # (tracker, seed, delay or None if on time) -> (score, seconds)

@@ -50,8 +50,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _args import at_least, parser  # noqa: E402
-from bench_tracking_delay import (MEAN_DELAY, SCANS, TERMS, TRACKING, arrival, config, filtered, known_association, scene,  # noqa: E402
-                                  tracking_setting)
+from bench_tracking_delay import (MEAN_DELAY, SCANS, TERMS, arrival, config, filtered, known_association,  # noqa: E402
+                                  scene, set_tracking, tracking_setting)
 
 from pegsn.tracking import MCMCDATracker  # noqa: E402
 from pegsn.tracking.mcmcda import reachable, track_scores  # noqa: E402
@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--set", type=tracking_setting, action="append", default=[], metavar="tracking.KEY=NUMBER",
                          help="one of MCMCDA's keys (repeatable), as bench_tracking_delay.py's")
     args = command.parse_args(argv)
-    TRACKING.update(args.set)
+    set_tracking(command, args.set)
     seeds, delay = args.seeds, args.delay
     out, when, odds = defaultdict(float), [], []
     for seed in range(seeds):

@@ -38,6 +38,8 @@ def test_every_script_refuses_an_argument_it_does_not_take(refusal, name):
     ("bench_tracking_delay.py", ["2", "--only", "gnn"], "argument --only: 'gnn': allowed are mcmcda_offline,"),
     ("bench_tracking_delay.py", ["2", "--set", "samples"], "argument --set: expected tracking.KEY=NUMBER, not 'samples'"),
     ("bench_tracking_delay.py", ["2", "--set", "tracking.sample=9"], "argument --set: tracking.sample: unknown key"),
+    ("bench_tracking_online_loss.py", ["1", "--set", "tracking.p_d=2"], "argument --set: tracking.p_d: unknown key"),
+    ("bench_tracking_online_loss.py", ["1", "--set", "tracking.window=1"], "argument --set: tracking.window: Input should"),
     ("bench_tracking.py", ["1"], "argument RUNS: must be a whole number of at least 2, not '1'"),
     ("bench_tracking_vc_search.py", ["2"], "the following arguments are required: FALSE_ALARMS"),
     ("bench_tracking_tac_errors.py", ["0", "--samples", "0"], "argument --samples: must be a whole number of at least 1"),
@@ -53,6 +55,19 @@ def test_every_script_refuses_an_argument_it_does_not_take(refusal, name):
 ])
 def test_a_bad_value_is_refused_naming_its_argument(refusal, name, argv, message):
     assert message in refusal(name, argv)
+
+
+def test_tracking_settings_are_kept_only_once_the_configuration_takes_them(script, capsys):
+    """``bench_tracking_delay.set_tracking`` (its ``--set``, and ``bench_tracking_online_loss.py``'s): a refused
+    setting leaves the scene's tracking keys as they were, for the next run in the same process."""
+    delay = script("bench_tracking_delay.py")
+    command, before = delay["parser"]("", "bench_tracking_delay.py"), dict(delay["TRACKING"])
+    with pytest.raises(SystemExit):
+        delay["set_tracking"](command, [("window", 1)])
+    assert delay["TRACKING"] == before
+    delay["set_tracking"](command, [("window", 12), ("accel_noise_std", 0.15)])
+    assert delay["TRACKING"] == {**before, "window": 12, "accel_noise_std": 0.15}
+    assert delay["config"]().tracking.window == 12
 
 
 def test_a_missing_optional_package_is_named_in_one_line(refusal, monkeypatch):
