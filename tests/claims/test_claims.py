@@ -84,21 +84,24 @@ def test_greedy_over_bottleneck_is_at_least_one_and_grows_with_the_number_of_pai
         assert b.mean() - a.mean() - scipy.stats.t.ppf(0.975, dof) * se > 0, (small, large)
 
 
-def _bench_tracking():
-    """``benchmarks/bench_tracking.py``, whose dense scene and Stone Soup GNN the README's figure uses."""
+def _bench_tracking(monkeypatch):
+    """``benchmarks/bench_tracking.py``, whose dense scene and Stone Soup GNN the README's figure uses,
+    loaded as ``python benchmarks/bench_tracking.py`` runs it: its folder first on ``sys.path``, where
+    its ``_args`` is."""
     path = Path(__file__).parents[2] / "benchmarks" / "bench_tracking.py"
+    monkeypatch.syspath_prepend(str(path.parent))
     spec = importlib.util.spec_from_file_location("bench_tracking", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-def test_mcmcda_is_no_worse_than_gnn_in_the_dense_scene():
+def test_mcmcda_is_no_worse_than_gnn_in_the_dense_scene(monkeypatch):
     """The dense scene of ``bench_tracking`` (10 crossing targets, 10 false alarms per scan, delays),
     5 paired runs: the 95% interval of MCMCDA's mean GOSPA (p = 1) minus Stone Soup GNN's lies below
     0 (the README's 20 runs: 13.5 against 18.8). Stone Soup gets every report on time, MCMCDA as
     they arrive."""
-    bench = _bench_tracking()
+    bench = _bench_tracking(monkeypatch)
     difference = []
     for seed in range(5):
         truth, batches, p_d, density = bench.scenario("dense", np.random.default_rng([seed, 17]))
