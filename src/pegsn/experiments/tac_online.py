@@ -147,7 +147,9 @@ def model(dynamics: TacScene = TacScene()) -> MCMCDAModel:
     ``BETA`` (the chain samples the posterior squared, whose MAP is the posterior's:
     :class:`~pegsn.tracking.mcmcda.MCMCDAModel`). A fixed initial speed enters as the Gaussian
     velocity prior of its per-axis std; v_bar is 3 such stds (or the top of ``speed_range``, if
-    lower) and 4 r."""
+    lower) and 4 r. The 3-sigma speed margin already holds the two reports' noises here: the game's
+    reach of 0.999 of them (:func:`~pegsn.tracking.online.neighbour_speed`, 5.63 m/s against 5.0)
+    gives F1 0.897 / 0.892 / 0.897 on seeds 0-2 against 0.903 / 0.890 / 0.898."""
     d = dynamics
     speed_max = 3 * d.v0_std if d.speed_range is None else min(3 * d.v0_std, d.speed_range[1])
     return MCMCDAModel(scan_period_s=1.0, q_std=d.q_std, r_std=d.r_std, v0_std=d.v0_std, p_d=P_D, p_z=d.p_z,
