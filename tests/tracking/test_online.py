@@ -285,7 +285,7 @@ def test_chain_steps_derived_from_the_window_unless_set():
 def test_v_bar_holds_a_targets_consecutive_reports_at_its_confidence():
     """The default v_bar: two reports of a still target a scan apart (their noises alone) lie
     farther apart than v_bar delta in a share 1 - NEIGHBOUR_CONFIDENCE = 0.001 of 400,000 draws
-    (the Rayleigh tail it is derived from), within 4 binomial sigmas (1.6e-4); moving at
+    (the Rayleigh tail it is derived from), within 4 binomial sigmas (2.0e-4); moving at
     speed_max, the motion adds speed_max delta. The old default (speed_max + 4 r / delta, one
     report's four sigmas on one axis) leaves exp(-4) = 1.8% outside, over 300 sigmas off: it fails
     (shown once, as a planted bug)."""
