@@ -3,8 +3,8 @@
 The paper's region, 100 scans, 380 targets expected, p_d 0.7, 30 false alarms a scan and window
 14 stay; the dynamics (:class:`~pegsn.experiments.tac_online.TacScene`), which the paper's
 available text does not give, vary one value at a time around ours (r 0.5 m, q 0.1, initial
-velocity std 1 m/s per axis, p_z 0.05), by factors of 2 (p_z at 0.01, 0.02 and 0.1, the first the author's MATLAB
-code's), the tracker always on the scene's own model. ``matlab_demo`` is a scene after the
+velocity std 1 m/s per axis, p_z 0.05), by factors of 2 (p_z at 0.01, 0.02 and 0.1, the first
+the author's MATLAB code's), the tracker always on the scene's own model. ``matlab_demo`` is a scene after the
 author's later MATLAB code (``gen_trajectory``, Oh 2010, not the paper) at the values of its demo
 on the same 100 m region (vmin 1, vmax 5 m/s): every target starts at 3 m/s, the middle of
 [1, 5], in a uniform direction; Q = R = (3 / 10)^2 per axis; its life is exponential with a mean
