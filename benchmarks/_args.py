@@ -57,11 +57,18 @@ def names(allowed: Iterable[str]) -> Callable[[str], list[str]]:
     return parse
 
 
-def revision(text: str) -> str:
-    """An argparse type: a git revision of this repository (the benchmarks that time another tree's code)."""
-    found = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{text}^{{commit}}"], cwd=ROOT,
+def commit(name: str) -> str | None:
+    """The commit hash git revision ``name`` of this repository names now, or None if it names none."""
+    found = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{name}^{{commit}}"], cwd=ROOT,
                            capture_output=True, text=True)
-    if found.returncode != 0:
+    return found.stdout.strip() if found.returncode == 0 else None
+
+
+def revision(text: str) -> str:
+    """An argparse type: a git revision of this repository (the benchmarks that time another tree's code),
+    as the commit it names now (its hash: what the JSON records, where a branch name moves)."""
+    found = commit(text)
+    if found is None:
         raise argparse.ArgumentTypeError(f"{text!r} is not a commit of the git repository at {ROOT}")
     return text
 

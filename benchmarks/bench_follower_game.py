@@ -20,13 +20,14 @@ import sys
 import time
 
 import numpy as np
-from _args import at_least, parser, revision  # the script's folder is on sys.path
+from _args import at_least, commit, parser, revision  # the script's folder is on sys.path
 from bench_scale import module_at, scaled
 
 from pegsn import config as configuration
 from pegsn.sim.game import Game
 
 MODULE = "src/pegsn/following/mpc.py"
+BASELINES = ("main", "origin/main")  # --baseline's default: the first of these the clone has
 
 
 def baseline_follower(revision: str, follower):
@@ -63,16 +64,27 @@ def replay(follower, calls) -> tuple[float, np.ndarray]:
     return time.perf_counter() - start, np.concatenate(out)
 
 
+def default_baseline(command) -> str:
+    """The revision to compare with where ``--baseline`` is not given: the branch ``main``, else ``origin/main``
+    (a clone may have no local ``main``); where neither is there, the run asks for one in one line."""
+    for name in BASELINES:
+        if commit(name):
+            return name
+    command.error(f"argument --baseline: this clone has neither {' nor '.join(BASELINES)}: name the revision to compare "
+                  "with (--baseline REVISION)")
+
+
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
-    command.add_argument("--baseline", type=revision, default="main",
-                         help="git revision of the follower to compare with (default main)")
+    command.add_argument("--baseline", type=revision,
+                         help="git revision of the follower to compare with (default main, else origin/main)")
     command.add_argument("--n", type=at_least(1), default=50, help="N of the N v N game (default 50)")
     command.add_argument("--seconds", type=at_least(0.1, float), default=20.0,
                          help="simulated seconds of the game (default 20)")
     command.add_argument("--seed", type=at_least(0), default=0)
     command.add_argument("--repeats", type=at_least(1), default=3, help="rounds per follower (default 3)")
     args = command.parse_args(argv)
+    args.baseline = args.baseline or default_baseline(command)
     follower, calls = record(args.n, args.seconds, args.seed)
     followers = {"this": follower, "baseline": baseline_follower(args.baseline, follower)}
     replay(followers["this"], calls[:2]), replay(followers["baseline"], calls[:2])  # compiled kernels warm

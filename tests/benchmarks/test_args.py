@@ -4,6 +4,7 @@ what it allows, with exit status 2 and no traceback, before it measures anything
 Each test fails against a mutant: a script on argparse's own parser (a usage line, then the error),
 one that reads ``sys.argv`` by hand (a traceback), or one whose type or check is gone (it runs)."""
 
+import importlib
 import os
 import subprocess
 import sys
@@ -16,8 +17,10 @@ SCRIPTS = sorted(path.name for path in BENCHMARKS.glob("*.py") if not path.name.
 
 
 @pytest.mark.parametrize("name", SCRIPTS)
-def test_every_script_refuses_an_argument_it_does_not_take(refusal, name):
-    assert refusal(name, ["--no-such-option"]).endswith(" (see --help)")
+def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name):
+    """After arguments it takes (``make bench``'s, ``benchmarks/quick.py``), so that what it refuses is the stray one."""
+    argv = script("quick.py")["QUICK"].get(name, []) + ["--no-such-option"]
+    assert refusal(name, argv).endswith(": unrecognized arguments: --no-such-option (see --help)")
 
 
 @pytest.mark.parametrize("name, argv, message", [
@@ -68,6 +71,45 @@ def test_tracking_settings_are_kept_only_once_the_configuration_takes_them(scrip
     delay["set_tracking"](command, [("window", 12), ("accel_noise_std", 0.15)])
     assert delay["TRACKING"] == {**before, "window": 12, "accel_noise_std": 0.15}
     assert delay["config"]().tracking.window == 12
+
+
+@pytest.fixture
+def clone(tmp_path, monkeypatch, script):
+    """``benchmarks/_args.py`` looking at a git repository of one commit on the branch ``trunk``, no ``main``:
+    ``clone(*REFS)`` makes each ref (e.g. ``refs/remotes/origin/main``) name that commit too."""
+    git = lambda *argv: subprocess.run(["git", "-C", str(tmp_path), *argv], check=True, capture_output=True)  # noqa: E731
+    git("init", "-q", "-b", "trunk")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "--allow-empty", "-m", "one")
+    script("quick.py")  # puts benchmarks/ on sys.path
+    monkeypatch.setattr(importlib.import_module("_args"), "ROOT", tmp_path)
+
+    def refs(*names: str) -> str:
+        for name in names:
+            git("update-ref", name, "HEAD")
+        return subprocess.run(["git", "-C", str(tmp_path), "rev-parse", "HEAD"], check=True, capture_output=True,
+                              text=True).stdout.strip()
+    return refs
+
+
+def test_the_follower_baseline_is_not_resolved_while_parsing(clone, parse_only):
+    """``bench_follower_game.py`` in a clone without a local ``main``: a bare command line parses (argparse
+    type-converted the old default, ``main``, on every parse, and refused what the user never wrote)."""
+    clone()
+    assert parse_only("bench_follower_game.py", ["--n", "5"]).baseline is None
+
+
+def test_the_follower_baseline_defaults_to_main_else_origin_main(clone, refusal, script):
+    """Without ``--baseline`` the run compares with ``main``, else ``origin/main``; with neither it asks for one."""
+    clone()
+    assert refusal("bench_follower_game.py", []).endswith(
+        "argument --baseline: this clone has neither main nor origin/main: name the revision to compare with "
+        "(--baseline REVISION) (see --help)")
+    game = script("bench_follower_game.py")
+    command = game["parser"]("", "bench_follower_game.py")
+    clone("refs/remotes/origin/main")
+    assert game["default_baseline"](command) == "origin/main"
+    clone("refs/heads/main")
+    assert game["default_baseline"](command) == "main"
 
 
 def test_a_missing_optional_package_is_named_in_one_line(refusal, monkeypatch):
