@@ -70,7 +70,7 @@ def revision(text: str) -> str:
     found = commit(text)
     if found is None:
         raise argparse.ArgumentTypeError(f"{text!r} is not a commit of the git repository at {ROOT}")
-    return text
+    return found
 
 
 def require(command: argparse.ArgumentParser, module: str, what: str) -> None:

@@ -65,11 +65,11 @@ def replay(follower, calls) -> tuple[float, np.ndarray]:
 
 
 def default_baseline(command) -> str:
-    """The revision to compare with where ``--baseline`` is not given: the branch ``main``, else ``origin/main``
+    """The commit to compare with where ``--baseline`` is not given: the branch ``main``'s, else ``origin/main``'s
     (a clone may have no local ``main``); where neither is there, the run asks for one in one line."""
     for name in BASELINES:
-        if commit(name):
-            return name
+        if found := commit(name):
+            return found
     command.error(f"argument --baseline: this clone has neither {' nor '.join(BASELINES)}: name the revision to compare "
                   "with (--baseline REVISION)")
 

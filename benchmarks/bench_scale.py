@@ -199,10 +199,9 @@ else:
 """
 
 
-def worktree_at(revision: str) -> Path:
-    """A git worktree of ``revision`` (its commit) under the temporary folder, made on first use."""
-    commit = subprocess.run(["git", "rev-parse", "--verify", f"{revision}^{{commit}}"], cwd=ROOT, check=True,
-                            capture_output=True, text=True).stdout.strip()
+def worktree_at(commit: str) -> Path:
+    """A git worktree of ``commit`` (a hash, as :func:`_args.revision` gives it) under the temporary folder,
+    made on first use."""
     path = Path(tempfile.gettempdir()) / f"pegsn-bench-{commit[:12]}"
     if not path.exists():
         subprocess.run(["git", "worktree", "add", "--detach", str(path), commit], cwd=ROOT, check=True,

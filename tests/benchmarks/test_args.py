@@ -106,10 +106,23 @@ def test_the_follower_baseline_defaults_to_main_else_origin_main(clone, refusal,
         "(--baseline REVISION) (see --help)")
     game = script("bench_follower_game.py")
     command = game["parser"]("", "bench_follower_game.py")
-    clone("refs/remotes/origin/main")
-    assert game["default_baseline"](command) == "origin/main"
-    clone("refs/heads/main")
-    assert game["default_baseline"](command) == "main"
+    first = clone("refs/remotes/origin/main")
+    assert game["default_baseline"](command) == first
+    subprocess.run(["git", "-C", str(importlib.import_module("_args").ROOT), "-c", "user.name=t", "-c", "user.email=t@t",
+                    "commit", "-q", "--allow-empty", "-m", "two"], check=True)
+    assert game["default_baseline"](command) == first  # origin/main, not the newer trunk
+    second = clone("refs/heads/main")
+    assert second != first and game["default_baseline"](command) == second
+
+
+@pytest.mark.parametrize("name, option", [("bench_scale.py", "--versus"), ("bench_scale.py", "--bookkeeping"),
+                                          ("bench_neighbours.py", "--versus"), ("bench_follower_game.py", "--baseline")])
+def test_a_revision_is_kept_as_the_commit_it_names(clone, parse_only, name, option):
+    """The JSON records the commit a revision named when it ran (its hash), not the name (``main``, ``HEAD``),
+    which moves."""
+    head = clone("refs/heads/main")
+    assert getattr(parse_only(name, [option, "main"]), option[2:]) == head
+    assert getattr(parse_only(name, [option, "HEAD~0"]), option[2:]) == head
 
 
 def test_a_missing_optional_package_is_named_in_one_line(refusal, monkeypatch):
