@@ -57,6 +57,17 @@ def names(allowed: Iterable[str]) -> Callable[[str], list[str]]:
     return parse
 
 
+def new_file(text: str) -> Path:
+    """An argparse type: a file to write (``--out``) in a folder that exists, checked before the run rather
+    than at its end."""
+    path = Path(text)
+    if not text.strip() or path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder; name a file")
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r}: the folder {str(path.parent)!r} does not exist")
+    return path
+
+
 def commit(name: str) -> str | None:
     """The commit hash git revision ``name`` of this repository names now, or None if it names none."""
     found = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{name}^{{commit}}"], cwd=ROOT,

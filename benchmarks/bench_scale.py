@@ -60,7 +60,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _args import at_least, check_settings, parser, revision  # the script's folder is on sys.path
+from _args import at_least, check_settings, new_file, parser, revision  # the script's folder is on sys.path
 
 from pegsn import config as configuration
 from pegsn.sim import game as this_game
@@ -326,7 +326,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--rounds", type=at_least(1), default=5, help="--versus: processes per tree, alternating")
     command.add_argument("--games", type=at_least(1), default=5, help="--versus: games per process, after a warm-up")
     command.add_argument("--cli", action="store_true", help="--versus: time whole `pegsn run --json` processes")
-    command.add_argument("--out", help="also write the JSON here")
+    command.add_argument("--out", type=new_file, help="also write the JSON here (a file in a folder that exists)")
     args = command.parse_args(argv)
     check_settings(command, args.set)
     sizes_given = args.sizes is not None
