@@ -5,7 +5,7 @@ Eq. (9) evaluated independently, scan by scan (:func:`_oracle_log_posterior`), o
 hypothesis of a small window (:func:`_hypotheses`); the move graph, described independently of
 the sampler (:func:`_neighbours`, :func:`_component`); the enumerated windows, one per move pair,
 also with continuing tracks; and the chain's chi-square against the exact posterior
-(:func:`_stationarity`).
+(:func:`_stationarity`); and a window as the compiled kernels see it (:func:`kernel_window`).
 
 The exactness test: a Metropolis-Hastings kernel made of one move and its reverse keeps the
 posterior of eq. (9) invariant on its own, restricted to the hypotheses those moves connect
@@ -113,6 +113,19 @@ def _rows(tracks, scans, n_scans):
     for k, tr in enumerate(tracks):
         rows[k, scans[list(tr)]] = tr
     return rows
+
+
+def kernel_window(pos, scans, prior=None):
+    """(model, window, n_obs) as the kernels see them (:data:`PAIR_MODEL`'s constants; the
+    :class:`~pegsn.tracking.mcmcda.window.Window` of ``pos``, ``scans`` and the continuing tracks
+    ``prior``, make_prior's arguments), for tests of the kernels' helpers."""
+    from pegsn.tracking.mcmcda.window import Window, neighbourhoods
+
+    m = PAIR_MODEL.params()
+    pos, scans = np.ascontiguousarray(pos, dtype=float), np.asarray(scans, dtype=np.int64)
+    w = Window(pos, scans, int(scans.max()) + 1, *neighbourhoods(pos, scans, m.v_bar, m.d_bar),
+               make_prior(len(scans)) if prior is None else make_prior(*prior))
+    return m, w, len(scans) if prior is None else prior[0]
 
 
 # -- the move graph, described independently of the sampler ------------------------------

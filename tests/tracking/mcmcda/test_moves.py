@@ -12,7 +12,7 @@ import pytest
 # the windows MERGE_WINDOWS names are looked up in this module's globals (HEAD only there)
 from mcmcda_enumeration import (CONTINUING, CONTINUING_CROSSING, CONTINUING_EXTEND, CONTINUING_SPLIT,
                                 CROSSING, EXTEND, HEAD, PAIR_MODEL, SMALL, SPLIT_MERGE, STAGGERED, THREE_LANES,
-                                _component, _hypotheses, _rows, _valid, assert_keeps_posterior)
+                                _component, _hypotheses, _rows, _valid, assert_keeps_posterior, kernel_window)
 
 from pegsn.tracking.mcmcda import (BIRTH, DEATH, EXCHANGE, EXTENSION, MERGE, REDUCTION, SPLIT, SWITCH, UPDATE,
                                    make_prior, reachable)
@@ -50,17 +50,6 @@ def test_the_chain_keeps_the_posterior_with_continuing_tracks(case):
     assert_keeps_posterior(case, *PRIOR_CASES[case])
 
 
-def _kernel_window(pos, scans, prior=None):
-    """(model, window, n_obs) as the kernels see them, for tests of the moves' helpers."""
-    from pegsn.tracking.mcmcda.window import Window, neighbourhoods
-
-    m = PAIR_MODEL.params()
-    pos, scans = np.ascontiguousarray(pos, dtype=float), np.asarray(scans, dtype=np.int64)
-    w = Window(pos, scans, int(scans.max()) + 1, *neighbourhoods(pos, scans, m.v_bar, m.d_bar),
-               make_prior(len(scans)) if prior is None else make_prior(*prior))
-    return m, w, len(scans) if prior is None else prior[0]
-
-
 def _owner(rows, n):
     """(n,) the slot of each report in ``rows`` (K, T), -1 where none holds it (the chain's ``owner``)."""
     owner = -np.ones(n, dtype=np.int64)
@@ -80,7 +69,7 @@ def test_the_three_lane_moves_change_the_partner_counts():
     from pegsn.tracking.mcmcda.single_scan import _exchange_partners
 
     pos, scans, start = THREE_LANES
-    m, w, n_obs = _kernel_window(pos, scans)
+    m, w, n_obs = kernel_window(pos, scans)
     found = np.empty(len(start), dtype=np.int64)
     for move, found_by in ((EXCHANGE, _exchange_partners), (SWITCH, _partners)):
         def partners(m, w, rows, ntr, a, t, out, found_by=found_by):
@@ -127,7 +116,7 @@ def test_the_partners_are_every_track_that_can_exchange():
 
     checked = {SWITCH: 0, EXCHANGE: 0}
     for (pos, scans, start, *prior) in (CROSSING, THREE_LANES, STAGGERED, CONTINUING_CROSSING):
-        m, w, n_obs = _kernel_window(pos, scans, prior[0] if prior else None)
+        m, w, n_obs = kernel_window(pos, scans, prior[0] if prior else None)
         for move, partners, test in ((SWITCH, _partners, _switchable), (EXCHANGE, _exchange_partners, exchangeable)):
             for hyp in _component(PAIR_MODEL, pos, scans, start, (move,), n_obs):
                 rows = _rows(hyp, scans, w.T)
@@ -158,7 +147,7 @@ def test_the_mergeable_pairs_are_every_pair_that_can_join():
     checked = gapped = 0
     for name in MERGE_WINDOWS:
         pos, scans, _, *prior = globals()[name]
-        m, w, n_obs = _kernel_window(pos, scans, prior[0] if prior else None)
+        m, w, n_obs = kernel_window(pos, scans, prior[0] if prior else None)
         for hyp in _hypotheses(PAIR_MODEL, pos, scans, n_obs):
             rows, tracks = _rows(hyp, scans, w.T), list(hyp)
             owner = _owner(rows, len(scans))
@@ -180,7 +169,7 @@ def test_the_switch_partner_test_agrees_with_building_the_rows():
 
     checked = 0
     for (pos, scans, start, *prior) in (CROSSING, THREE_LANES, CONTINUING_CROSSING):
-        m, w, n_obs = _kernel_window(pos, scans, prior[0] if prior else None)
+        m, w, n_obs = kernel_window(pos, scans, prior[0] if prior else None)
         T = w.T
         oa, ob = np.empty(T, dtype=np.int64), np.empty(T, dtype=np.int64)
         for hyp in _component(PAIR_MODEL, pos, scans, start, (SWITCH,), n_obs):
