@@ -60,7 +60,9 @@ def one_case(seed: int, false_alarms: float, samples: int) -> dict[str, float]:
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
     command.add_argument("cases", type=at_least(1), help="seeded scenes per point")
-    command.add_argument("false_alarms", type=at_least(0, float), nargs="+", metavar="FALSE_ALARMS",
+    most = (1000, f"{1000 * vc.SCANS:,} false reports a window: the neighbourhood tables take time in the square "
+                  "of the reports")
+    command.add_argument("false_alarms", type=at_least(0, float, at_most=most), nargs="+", metavar="FALSE_ALARMS",
                          help="false alarms per scan, one point each")
     command.add_argument("--samples", type=at_least(1), nargs="+", default=[50_000, 500_000],
                          help="the chain's steps, one point each (default 50000 500000)")

@@ -36,7 +36,9 @@ def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name
     ("bench_tracking_online_loss.py", ["3", "1e308"], "argument DELAY: must be a finite number of at least 0 and at"),
     ("bench_tracking_delay.py", ["2", "inf"], "argument DELAY: must be a finite number of at least 0 and at most 40"),
     ("bench_tracking_delay.py", ["2", "0", "40.5"], "argument DELAY: must be a finite number of at least 0 and at most"),
-    ("bench_tracking_vc_search.py", ["2", "inf"], "argument FALSE_ALARMS: must be a finite number of at least 0, not 'inf'"),
+    ("bench_tracking_vc_search.py", ["2", "inf"], "argument FALSE_ALARMS: must be a finite number of at least 0 and at"),
+    ("bench_tracking_vc_search.py", ["2", "10", "1e308"], "argument FALSE_ALARMS: must be a finite number of at least 0 "
+     "and at most 1000 (10,000 false reports a window: the neighbourhood tables take time in the square of the reports)"),
     ("bench_follower_game.py", ["--seconds", "inf"], "argument --seconds: must be a finite number of at least 0.1, not"),
     ("bench_tracking_delay.py", ["2", "--only", "gnn"], "argument --only: 'gnn': allowed are mcmcda_offline,"),
     ("bench_tracking_delay.py", ["2", "--set", "samples"], "argument --set: expected tracking.KEY=NUMBER, not 'samples'"),
