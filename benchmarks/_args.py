@@ -16,6 +16,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from pegsn.cli import OneLineParser
+from pegsn.config import DURATION_MAX_S
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -42,6 +43,10 @@ def at_least(minimum: float, kind: type = int, at_most: tuple[float, str] | None
             raise argparse.ArgumentTypeError(f"must be a {noun} of at least {allowed}, not {text!r}")
         return value
     return parse
+
+
+#: the argparse type of the simulated seconds of a benchmark's games (``sim.duration_s``)
+GAME_SECONDS = at_least(0.1, float, at_most=(DURATION_MAX_S, "sim.duration_s's bound"))
 
 
 def names(allowed: Iterable[str]) -> Callable[[str], list[str]]:

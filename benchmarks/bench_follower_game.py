@@ -20,7 +20,7 @@ import sys
 import time
 
 import numpy as np
-from _args import at_least, commit, parser, revision  # the script's folder is on sys.path
+from _args import GAME_SECONDS, at_least, commit, parser, revision  # the script's folder is on sys.path
 from bench_scale import module_at, scaled
 
 from pegsn import config as configuration
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--baseline", type=revision,
                          help="git revision of the follower to compare with (default main, else origin/main)")
     command.add_argument("--n", type=at_least(1), default=50, help="N of the N v N game (default 50)")
-    command.add_argument("--seconds", type=at_least(0.1, float), default=20.0,
+    command.add_argument("--seconds", type=GAME_SECONDS, default=20.0,
                          help="simulated seconds of the game (default 20)")
     command.add_argument("--seed", type=at_least(0), default=0)
     command.add_argument("--repeats", type=at_least(1), default=3, help="rounds per follower (default 3)")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from _args import at_least, parser  # the script's folder is on sys.path
+from _args import GAME_SECONDS, at_least, parser  # the script's folder is on sys.path
 from bench_scale import play
 
 METHODS = ("mcmcda", "mcmcda-hierarchical")
@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--sizes", type=at_least(1), nargs="*", default=[50, 100, 200], metavar="N",
                          help="N of the N v N games (default 50 100 200)")
     command.add_argument("--seeds", type=at_least(1), default=1)
-    command.add_argument("--seconds", type=at_least(0.1, float), default=30.0,
+    command.add_argument("--seconds", type=GAME_SECONDS, default=30.0,
                          help="simulated seconds per game (default 30)")
     args = command.parse_args(argv)
     for method in METHODS:  # numba's compile (or cache load) is paid here, not by the first pair

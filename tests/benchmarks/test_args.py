@@ -39,7 +39,7 @@ def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name
     ("bench_tracking_vc_search.py", ["2", "inf"], "argument FALSE_ALARMS: must be a finite number of at least 0 and at"),
     ("bench_tracking_vc_search.py", ["2", "10", "1e308"], "argument FALSE_ALARMS: must be a finite number of at least 0 "
      "and at most 1000 (10,000 false reports a window: the neighbourhood tables take time in the square of the reports)"),
-    ("bench_follower_game.py", ["--seconds", "inf"], "argument --seconds: must be a finite number of at least 0.1, not"),
+    ("bench_follower_game.py", ["--seconds", "inf"], "argument --seconds: must be a finite number of at least 0.1 and"),
     ("bench_tracking_delay.py", ["2", "--only", "gnn"], "argument --only: 'gnn': allowed are mcmcda_offline,"),
     ("bench_tracking_delay.py", ["2", "--set", "samples"], "argument --set: expected tracking.KEY=NUMBER, not 'samples'"),
     ("bench_tracking_delay.py", ["2", "--set", "tracking.sample=9"], "argument --set: tracking.sample: unknown key"),
@@ -49,8 +49,12 @@ def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name
     ("bench_tracking_vc_search.py", ["2"], "the following arguments are required: FALSE_ALARMS"),
     ("bench_tracking_tac_errors.py", ["0", "--samples", "0"], "argument --samples: must be a whole number of at least 1"),
     ("bench_envs.py", ["5"], "argument STEPS: must be a whole number of at least 10, not '5'"),
-    ("bench_hierarchical.py", ["--seconds", "nan"], "argument --seconds: must be a finite number of at least 0.1, not 'nan'"),
-    ("bench_hierarchical.py", ["--seconds", "inf"], "argument --seconds: must be a finite number of at least 0.1, not 'inf'"),
+    ("bench_hierarchical.py", ["--seconds", "nan"], "argument --seconds: must be a finite number of at least 0.1 and at"),
+    ("bench_hierarchical.py", ["--seconds", "inf"], "argument --seconds: must be a finite number of at least 0.1 and"),
+    ("bench_hierarchical.py", ["--seconds", "1e308"], "argument --seconds: must be a finite number of at least 0.1 and "
+     "at most 1e+06 (sim.duration_s's bound), not '1e308'"),
+    ("bench_follower_game.py", ["--seconds", "2e6"], "argument --seconds: must be a finite number of at least 0.1 and "
+     "at most 1e+06 (sim.duration_s's bound), not '2e6'"),
     ("bench_orca_safety.py", ["--scenarios", "swap,game"], "argument --scenarios: 'game': allowed are swap, cross3, ring"),
     ("bench_scale.py", ["--versus", "no-such-revision"], "argument --versus: 'no-such-revision' is not a commit"),
     ("bench_scale.py", ["--set", "network.p_d=2"], "argument --set: network.p_d: "),
