@@ -7,7 +7,8 @@ on each target's own arrived reports) is split into terms, and the online excess
 * ``missed``: a target unmatched because no track of the MAP is mostly its reports
   (``no_track_seen0``, ``1``, ``2``, ``3``: by how many of its reports had arrived by then, 3
   meaning 3 or more; the bound publishes a target from 2), because such a track is not published (``unpublished``: too few reports or
-  too many misses), or because its published estimate is c or more away (``far``);
+  too many misses), or because its published estimate is c or more away (``far``); less the bound's own
+  misses (``bound_also``, negative);
 * ``false``: a published estimate matched to no target, as a track mostly of false alarms
   (``clutter_track``), a second track of a matched target (``duplicate``), or a far estimate;
 * ``localisation``: per matched pair, online error minus the bound's error for that target (0
@@ -157,6 +158,7 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list, odds: list) 
         whose = [majority.get(tr.track_id, -2) for tr in published]
         pairs, err = matched(x, est)
         _, bound_err = matched(x, bound[k])
+        out["missed_bound_also"] -= MISS * (len(x) - len(bound_err))  # the bound's own misses
         for r in set(range(len(x))) - set(pairs):
             why = ("far" if r in whose else "unpublished" if any(majority.get(i) == r for i in tracker._ids)
                    else "no_track")
