@@ -89,6 +89,14 @@ def revision(text: str) -> str:
     return found
 
 
+def holding(command: argparse.ArgumentParser, option: str, commit: str, path: str) -> None:
+    """Refuse in one line, exit status 2, before anything runs, the revision ``commit`` (``option``'s) where
+    it has no file ``path`` (relative to the repository): the module a benchmark loads from it."""
+    found = subprocess.run(["git", "cat-file", "-e", f"{commit}:{path}"], cwd=ROOT, capture_output=True)
+    if found.returncode != 0:
+        command.error(f"argument {option}: the commit {commit[:12]} has no {path}: name a revision that holds it")
+
+
 def require(command: argparse.ArgumentParser, module: str, what: str) -> None:
     """Refuse in one line, exit status 2, a run that needs the optional package ``module`` (``what`` it
     is) where it is not installed."""

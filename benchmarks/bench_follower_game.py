@@ -20,7 +20,7 @@ import sys
 import time
 
 import numpy as np
-from _args import GAME_SECONDS, at_least, commit, parser, revision  # the script's folder is on sys.path
+from _args import GAME_SECONDS, at_least, commit, holding, parser, revision  # the script's folder is on sys.path
 from bench_scale import module_at, scaled
 
 from pegsn import config as configuration
@@ -85,6 +85,7 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--repeats", type=at_least(1), default=3, help="rounds per follower (default 3)")
     args = command.parse_args(argv)
     args.baseline = args.baseline or default_baseline(command)
+    holding(command, "--baseline", args.baseline, MODULE)
     follower, calls = record(args.n, args.seconds, args.seed)
     followers = {"this": follower, "baseline": baseline_follower(args.baseline, follower)}
     replay(followers["this"], calls[:2]), replay(followers["baseline"], calls[:2])  # compiled kernels warm

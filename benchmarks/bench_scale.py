@@ -60,13 +60,14 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _args import at_least, check_settings, new_file, parser, revision  # the script's folder is on sys.path
+from _args import at_least, check_settings, holding, new_file, parser, revision  # the script's folder is on sys.path
 
 from pegsn import config as configuration
 from pegsn.sim import game as this_game
 from pegsn.sim.game import Game
 
 ROOT = Path(__file__).resolve().parent.parent
+GAME = "src/pegsn/sim/game.py"  # the module --bookkeeping loads from its revision
 
 LAYERS = ("network", "tracking", "assignment", "planning", "following")
 
@@ -329,6 +330,8 @@ def main(argv: list[str] | None = None) -> None:
     command.add_argument("--out", type=new_file, help="also write the JSON here (a file in a folder that exists)")
     args = command.parse_args(argv)
     check_settings(command, args.set)
+    if args.bookkeeping:
+        holding(command, "--bookkeeping", args.bookkeeping, GAME)
     sizes_given = args.sizes is not None
     args.sizes = args.sizes if sizes_given else [5, 10, 20, 50, 100, 200]
     if args.versus:
@@ -338,7 +341,7 @@ def main(argv: list[str] | None = None) -> None:
         print(json.dumps(report, indent=1))
         return
     if args.bookkeeping:
-        baseline = module_at(args.bookkeeping, "src/pegsn/sim/game.py", "game_baseline")
+        baseline = module_at(args.bookkeeping, GAME, "game_baseline")
         rows = [bookkeeping(n, baseline) for n in args.sizes]
         print(json.dumps({"bookkeeping": rows, "baseline": args.bookkeeping}, indent=1))
         return

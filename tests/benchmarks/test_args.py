@@ -125,6 +125,26 @@ def test_the_follower_baseline_defaults_to_main_else_origin_main(clone, refusal,
     assert second != first and game["default_baseline"](command) == second
 
 
+@pytest.mark.parametrize("name, option, path, rest", [
+    ("bench_follower_game.py", "--baseline", "src/pegsn/following/mpc.py", ["--n", "1", "--seconds", "0.1"]),
+    ("bench_scale.py", "--bookkeeping", "src/pegsn/sim/game.py", ["--sizes", "5"])])
+def test_a_baseline_revision_without_the_module_is_refused_before_the_run(clone, refusal, name, option, path, rest):
+    """A revision that has not the module the benchmark loads from it (the clone's one empty commit) is
+    refused in one line before anything runs (the follower's was a ``CalledProcessError`` traceback from
+    ``git show`` after its game: fails so without the check)."""
+    head = clone("refs/heads/main")
+    message = f"argument {option}: the commit {head[:12]} has no {path}: name a revision that holds it (see --help)"
+    assert refusal(name, [option, "main", *rest]).endswith(message)
+
+
+def test_the_default_follower_baseline_without_the_module_is_refused(clone, refusal):
+    """The default baseline (``main``) is checked as a given one."""
+    head = clone("refs/heads/main")
+    assert refusal("bench_follower_game.py", ["--n", "1", "--seconds", "0.1"]).endswith(
+        f"argument --baseline: the commit {head[:12]} has no src/pegsn/following/mpc.py: name a revision that holds "
+        "it (see --help)")
+
+
 @pytest.mark.parametrize("name, option", [("bench_scale.py", "--versus"), ("bench_scale.py", "--bookkeeping"),
                                           ("bench_neighbours.py", "--versus"), ("bench_follower_game.py", "--baseline")])
 def test_a_revision_is_kept_as_the_commit_it_names(clone, parse_only, name, option):
