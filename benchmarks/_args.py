@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
+import os
 import subprocess
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -63,13 +64,15 @@ def names(allowed: Iterable[str]) -> Callable[[str], list[str]]:
 
 
 def new_file(text: str) -> Path:
-    """An argparse type: a file to write (``--out``) in a folder that exists, checked before the run rather
-    than at its end."""
+    """An argparse type: a file to write (``--out``) in a folder that exists and may be written, checked
+    before the run rather than at its end (``x/`` names a folder, not the file ``x``)."""
     path = Path(text)
-    if not text.strip() or path.is_dir():
+    if not text.strip() or path.is_dir() or text.endswith(("/", os.sep)):
         raise argparse.ArgumentTypeError(f"{text!r} is a folder; name a file")
     if not path.parent.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r}: the folder {str(path.parent)!r} does not exist")
+    if not os.access(path.parent, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{text!r}: the folder {str(path.parent)!r} is not writable")
     return path
 
 

@@ -62,6 +62,8 @@ def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name
      "argument --out: 'no-such-folder/scale.json': the folder 'no-such-folder' does not exist"),
     ("bench_scale.py", ["--sizes", "5", "--seeds", "1", "--safety-sizes", "--out", "."],
      "argument --out: '.' is a folder; name a file"),
+    ("bench_scale.py", ["--sizes", "5", "--seeds", "1", "--safety-sizes", "--out", "scale/"],
+     "argument --out: 'scale/' is a folder; name a file"),  # written as the file 'scale' before
     ("replay_close_pair.py", ["--n", "1"], "argument --n: must be a whole number of at least 2, not '1'"),
     ("soak_worker_death.py", ["--runs", "0"], "argument --runs: must be a whole number of at least 1, not '0'"),
     ("quick.py", ["scale,nowhere"], "argument NAME: 'nowhere': allowed are assignment, avoidance_paired,"),
@@ -99,6 +101,16 @@ def clone(tmp_path, monkeypatch, script):
         return subprocess.run(["git", "-C", str(tmp_path), "rev-parse", "HEAD"], check=True, capture_output=True,
                               text=True).stdout.strip()
     return refs
+
+
+def test_an_out_file_in_a_folder_that_cannot_be_written_is_refused(refusal, monkeypatch, tmp_path):
+    """``--out`` in a folder the user may not write is refused before the run (it crashed at the end). The
+    OS's answer is simulated, as root (CI's containers) may write any folder; without the check the run
+    goes on: fails so."""
+    access = os.access
+    monkeypatch.setattr(os, "access", lambda path, mode: access(path, mode) and Path(path) != tmp_path)
+    assert refusal("bench_scale.py", ["--sizes", "5", "--seeds", "1", "--safety-sizes", "--out", f"{tmp_path}/s.json"]
+                   ).endswith(f"argument --out: '{tmp_path}/s.json': the folder '{tmp_path}' is not writable (see --help)")
 
 
 def test_the_follower_baseline_is_not_resolved_while_parsing(clone, parse_only):
