@@ -28,11 +28,14 @@ def parser(doc: str, script: str) -> OneLineParser:
                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
-def at_least(minimum: float, kind: type = int, at_most: tuple[float, str] | None = None) -> Callable[[str], float]:
+def at_least(minimum: float, kind: type = int, at_most: tuple[float, str] | None = None,
+             why: str | None = None) -> Callable[[str], float]:
     """An argparse type: a number of ``kind`` (a whole number by default; a float must be finite) of at
-    least ``minimum`` and, given ``at_most`` (the bound, why), at most its bound."""
+    least ``minimum`` (``why``, given, saying why in the refusal) and, given ``at_most`` (the bound, why),
+    at most its bound."""
     noun = "whole number" if kind is int else "finite number"
-    allowed = f"{minimum:g}" if at_most is None else f"{minimum:g} and at most {at_most[0]:g} ({at_most[1]})"
+    allowed = f"{minimum:g}" + ("" if why is None else f" ({why})")
+    allowed += "" if at_most is None else f" and at most {at_most[0]:g} ({at_most[1]})"
     maximum = math.inf if at_most is None else at_most[0]
 
     def parse(text: str) -> float:

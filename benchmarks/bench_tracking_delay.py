@@ -172,8 +172,9 @@ def score(truth, estimates) -> dict[str, float]:
 
 
 def interval(values) -> dict[str, float]:
+    """The mean of ``values`` (two or more: SEEDS) and its normal 95% interval."""
     values = np.asarray(values)
-    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else float("nan")
+    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values))
     return {"mean": float(values.mean()), "lo": float(values.mean() - half), "hi": float(values.mean() + half)}
 
 
@@ -202,7 +203,8 @@ def set_tracking(command: argparse.ArgumentParser, settings: list[tuple[str, int
 
 def main(argv: list[str] | None = None) -> None:
     command = parser(__doc__, __file__)
-    command.add_argument("seeds", type=at_least(1), nargs="?", default=20, metavar="SEEDS", help="default 20")
+    command.add_argument("seeds", type=at_least(2, why="a paired interval needs two seeds"), nargs="?", default=20,
+                         metavar="SEEDS", help="default 20")
     command.add_argument("delays", type=MEAN_DELAY, nargs="*", default=[0.0, 1.0, 2.0, 4.0], metavar="DELAY",
                          help="mean delays [scans] (default 0 1 2 4)")
     command.add_argument("--only", type=names(TRACKERS), default=[name for name in TRACKERS if name != "known_association"],

@@ -34,6 +34,8 @@ def test_every_script_refuses_an_argument_it_does_not_take(script, refusal, name
                                                     "(the scene's length in scans: past it most reports arrive after "
                                                     "the scene ends), not 'inf'"),
     ("bench_tracking_online_loss.py", ["3", "1e308"], "argument DELAY: must be a finite number of at least 0 and at"),
+    ("bench_tracking_delay.py", ["1"], "argument SEEDS: must be a whole number of at least 2 (a paired interval needs "
+     "two seeds), not '1'"),  # its intervals were NaN, which strict JSON refuses
     ("bench_tracking_delay.py", ["2", "inf"], "argument DELAY: must be a finite number of at least 0 and at most 40"),
     ("bench_tracking_delay.py", ["2", "0", "40.5"], "argument DELAY: must be a finite number of at least 0 and at most"),
     ("bench_tracking_vc_search.py", ["2", "inf"], "argument FALSE_ALARMS: must be a finite number of at least 0 and at"),
