@@ -102,14 +102,14 @@ def scores(model, view, rows) -> np.ndarray:
     return track_scores(model, pos, scans, T, rows, arrived, prior, start)
 
 
-def verdict(tracker: Recording, view, labels: np.ndarray, target: int, k: int) -> str:
-    """eq. (9) on the window: the MAP's track ``k`` against it corrected to ``target``'s reports in
+def verdict(tracker: Recording, view, rows: np.ndarray, labels: np.ndarray, target: int, k: int) -> str:
+    """eq. (9) on the window: the MAP's track ``k`` (of ``rows``, the MAP's tracks on ``view``,
+    :func:`rows_of`) against it corrected to ``target``'s reports in
     the window (its anchor kept), the other MAP tracks giving those reports up: ``model`` (the
     MAP scores higher), ``search`` (the corrected one does), ``unreachable`` (no hypothesis holds
     the corrected track: two of its reports are not neighbours, v_bar and d_bar), ``settled``
     (its window part is right: what is wrong is final)."""
     pos, scans, prior = view[2], view[1], view[3]
-    rows = rows_of(view, tracker._tracks)
     mine = np.flatnonzero(labels == target)
     fixed = np.where(rows[k] >= prior.n_obs, rows[k], -1)
     fixed[scans[mine]] = mine
@@ -197,7 +197,7 @@ def one_seed(seed: int, delay: float, out: defaultdict, when: list, odds: list) 
             out[f"{group}_count_{held}"] += 1
             out[f"{group}_mixture"] += err[r] - min(float(np.linalg.norm(filtered(tracker.model, reports, js, k) - x[r])), C)
             if held != "same":
-                why = verdict(tracker, view, labels, r, tracker._ids.index(published[c].track_id))
+                why = verdict(tracker, view, rows, labels, r, tracker._ids.index(published[c].track_id))
                 out[f"{group}_verdict_{why}"] += err[r] - bound_err.get(r, 0.0)
 
 
